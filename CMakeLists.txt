@@ -1,0 +1,42 @@
+# SPDX-FileCopyrightText: 2026 recur3d authors
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(recur3d VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 test-compiles a C file
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RECUR3D_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
+option(RECUR3D_WERROR "Treat warnings as errors (CI)" OFF)
+
+include(CTest)
+
+find_package(TBB REQUIRED)                   # TBB::tbb
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # Eigen3::Eigen
+find_package(nanoflann REQUIRED)             # nanoflann::nanoflann
+find_package(HDF5 REQUIRED COMPONENTS C)     # hdf5::hdf5 (CMake's FindHDF5)
+find_package(spdlog REQUIRED)                # spdlog::spdlog
+find_package(CLI11 REQUIRED)                 # CLI11::CLI11
+find_package(yaml-cpp REQUIRED)              # plain `yaml-cpp` target in 0.7
+find_package(liblzf REQUIRED)                # liblzf::liblzf
+find_package(ZLIB REQUIRED)                  # ZLIB::ZLIB
+
+# One place for the warning flags of our own targets.
+function(recur3d_set_target_properties target)
+    target_compile_features(${target} PUBLIC cxx_std_20)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wconversion -Wshadow)
+    if(RECUR3D_WERROR)
+        target_compile_options(${target} PRIVATE -Werror)
+    endif()
+    target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+add_subdirectory(stages)
+add_subdirectory(io)
+add_subdirectory(pipeline)
+
+if(BUILD_TESTING)
+    add_subdirectory(tests)
+endif()

@@ -1,0 +1,19 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "io/input_config.hpp"
+
+namespace recur3d::io {
+
+void InputConfig::validate() const {
+    if (unit_scale < 0.0) throw std::invalid_argument("unit_scale must be >= 0");
+    if (min_range_m < 0.0) throw std::invalid_argument("min_range_m must be >= 0");
+    if (max_range_m < 0.0) throw std::invalid_argument("max_range_m must be >= 0");
+    if (max_range_m > 0.0 && max_range_m <= min_range_m)
+        throw std::invalid_argument("max_range_m must exceed min_range_m");
+    if (alpha_h_deg < 0.0 || alpha_v_deg < 0.0)
+        throw std::invalid_argument("alpha_h_deg and alpha_v_deg must be >= 0");
+    if (pose != "pose" && pose != "frames")
+        throw std::invalid_argument("pose must be 'pose' or 'frames', got '" + pose + "'");
+}
+
+}  // namespace recur3d::io

@@ -1,0 +1,15 @@
+# SPDX-FileCopyrightText: 2026 recur3d authors
+# SPDX-License-Identifier: MIT
+file(GLOB RECUR3D_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM RECUR3D_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(recur3d_pipeline STATIC ${RECUR3D_PIPELINE_SOURCES})
+target_link_libraries(recur3d_pipeline
+    PUBLIC recur3d_io recur3d_stages spdlog::spdlog CLI11::CLI11
+    PRIVATE yaml-cpp ZLIB::ZLIB)
+target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}")
+recur3d_set_target_properties(recur3d_pipeline)
+
+add_executable(recur3d main.cpp)
+target_link_libraries(recur3d PRIVATE recur3d_pipeline CLI11::CLI11 spdlog::spdlog TBB::tbb)
+recur3d_set_target_properties(recur3d)
+target_compile_definitions(recur3d PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}")

@@ -1,0 +1,51 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/input_config.hpp"
+
+namespace recur3d::pipeline {
+
+/// Every parameter of a run. Each member is one stage's config; the YAML sections mirror the
+/// members one to one (configs/default.yaml lists every key with its default).
+///
+/// A config struct takes part by having `template <class V> void visit(V& v)` that calls
+/// `v("key", member)` for each field; a member that itself has `visit` is a nested section.
+/// Fields may be bool, int, unsigned, std::size_t, std::uint64_t, double or std::string.
+/// A struct may also have `void validate() const` throwing std::invalid_argument.
+struct PipelineConfig {
+    std::uint64_t seed = 1;  ///< seed of every random draw of the driver
+    io::InputConfig input;   ///< how scans are read
+
+    template <class V>
+    void visit(V& v) {
+        v("seed", seed);
+        v("input", input);
+    }
+};
+
+/// Parses YAML text over the defaults: keys the text sets override, others keep their default.
+/// Unknown keys and badly typed values throw std::runtime_error naming the key and `origin`.
+PipelineConfig parse_config(const std::string& yaml_text, const std::string& origin,
+                            const PipelineConfig& base = PipelineConfig{});
+
+/// Reads a YAML file over the defaults (see parse_config).
+PipelineConfig load_config_file(const std::string& path, const PipelineConfig& base = PipelineConfig{});
+
+/// Applies one `section.key=value` override (the CLI's --set); throws naming the key.
+void apply_override(PipelineConfig& config, const std::string& assignment);
+
+/// Runs every section's validate(); throws std::runtime_error "key: problem (origin)".
+void validate(const PipelineConfig& config, const std::string& origin);
+
+/// The full config as YAML, every key present; parse_config(to_yaml(c)) == c.
+std::string to_yaml(const PipelineConfig& config);
+
+/// Flat `section.key` → value text, in declaration order (for report headers and sweeps).
+std::vector<std::pair<std::string, std::string>> flatten(const PipelineConfig& config);
+
+}  // namespace recur3d::pipeline

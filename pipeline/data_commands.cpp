@@ -1,0 +1,10 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// `inspect` and `convert`.
+#include "pipeline/cli.hpp"
+
+namespace recur3d::pipeline {
+
+void register_data_commands(CLI::App& /*app*/, const GlobalOptions& /*global*/, Action& /*action*/) {}
+
+}  // namespace recur3d::pipeline
