@@ -42,4 +42,5 @@ if ! cmake --build build -j "$(nproc)" >build/build.log 2>&1; then
     exit 1
 fi
 grep -E 'warning:' build/build.log | head -20 || true
+[ -x build/recur3d ] || { echo "setup: build/recur3d was not built" >&2; exit 1; }
 echo "setup: build/recur3d is ready"
