@@ -11,3 +11,49 @@ input:
   alpha_v_deg: 0.0
   drop_duplicates: true
   pose: "pose"
+features:
+  delta_m: 0.1
+  range_image:
+    max_pixels: 16000000
+  interest:
+    enabled: true
+    threshold: 0.15
+    max_kernel_px: 8
+  cover:
+    radius_factor: 0.5
+    min_support: 0
+  descriptor:
+    patch_size: 10
+    vertical_threshold_deg: 10.0
+    frame_fallback: "dominant"
+    collinear_ratio: 0.05
+    fill_passes: 2
+words:
+  thin_to_epsilon: false
+model:
+  max_descriptor_distance: 0.0
+reconstruction:
+  epsilon_m: 0.0
+likelihood:
+  lambda: 1.0
+  sigma_alpha: "coarser"
+  window_sigmas: 3.0
+  floor_shift_nats: 0.0
+  criterion: "bic"
+learning:
+  candidates_per_round: 1
+  max_candidates: 500
+  patience: 0
+reduction:
+  enabled: true
+  hold_m_fixed: false
+metrics:
+  gzip_level: 6
+simulator:
+  noise_sigma_m: 0.01
+  min_range_m: 0.1
+  max_range_m: 50.0
+  alpha_h_deg: 0.5
+  alpha_v_deg: 0.5
+  fov_h_deg: 0.0
+  fov_v_deg: 0.0

@@ -40,5 +40,8 @@ using Action = std::function<int()>;
 /// Each registers its subcommands; the callback stores the action to run.
 void register_data_commands(CLI::App& app, const GlobalOptions& global, Action& action);
 void register_simulate_commands(CLI::App& app, const GlobalOptions& global, Action& action);
+void register_model_commands(CLI::App& app, const GlobalOptions& global, Action& action);
+void register_render_commands(CLI::App& app, const GlobalOptions& global, Action& action);
+void register_features_commands(CLI::App& app, const GlobalOptions& global, Action& action);
 
 }  // namespace recur3d::pipeline

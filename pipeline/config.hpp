@@ -7,6 +7,11 @@
 #include <vector>
 
 #include "io/input_config.hpp"
+#include "stages/alphabet_learning.hpp"
+#include "stages/feature_extraction.hpp"
+#include "stages/instance_reduction.hpp"
+#include "stages/metrics.hpp"
+#include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
 
@@ -20,11 +25,29 @@ namespace recur3d::pipeline {
 struct PipelineConfig {
     std::uint64_t seed = 1;  ///< seed of every random draw of the driver
     io::InputConfig input;   ///< how scans are read
+    FeatureConfig features;                ///< range image, interest points, cover, descriptors
+    WordConfig words;                      ///< word extraction (Eq. 1)
+    ModelConfig model;                     ///< model construction by descriptor match
+    ReconstructionConfig reconstruction;   ///< ε sparsification of R̂ (Eq. 3)
+    LikelihoodConfig likelihood;           ///< σ, floor and criterion (Eqs. 4–13)
+    LearningConfig learning;               ///< candidate rounds and stopping
+    ReductionConfig reduction;             ///< instance reduction (sec. III-D)
+    MetricsConfig metrics;                 ///< evaluation
+    SimulatorConfig simulator;             ///< `simulate` and `demo`: sensor noise, range, α, FOV
 
     template <class V>
     void visit(V& v) {
         v("seed", seed);
         v("input", input);
+        v("features", features);
+        v("words", words);
+        v("model", model);
+        v("reconstruction", reconstruction);
+        v("likelihood", likelihood);
+        v("learning", learning);
+        v("reduction", reduction);
+        v("metrics", metrics);
+        v("simulator", simulator);
     }
 };
 

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "pipeline/cli.hpp"
+#include "pipeline/learning_session.hpp"
 
 int main(int argc, char** argv) {
     using namespace recur3d::pipeline;
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
     Action action;
     register_data_commands(app, global, action);
     register_simulate_commands(app, global, action);
+    register_model_commands(app, global, action);
+    register_render_commands(app, global, action);
+    register_features_commands(app, global, action);
 
     try {
         app.parse(argc, argv);
@@ -44,6 +48,9 @@ int main(int argc, char** argv) {
                               static_cast<std::size_t>(threads));
     try {
         return action ? action() : 2;
+    } catch (const Interrupted& e) {
+        spdlog::warn("{}", e.what());
+        return 128 + g_interrupt_signal.load();
     } catch (const UsageError& e) {
         spdlog::error("{}", e.what());
         return 2;

@@ -1,10 +1,105 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 // `simulate` and `demo`.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "io/hdf5_dataset.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/inspect.hpp"
+#include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
+namespace {
 
-void register_simulate_commands(CLI::App& /*app*/, const GlobalOptions& /*global*/, Action& /*action*/) {}
+struct SimulateOptions {
+    std::string preset;
+    std::string out;
+    std::uint64_t seed = 0;
+    double noise_m = 0.0;
+    ConfigOptions config;
+};
+
+struct DemoOptions {
+    std::string out_dir = "results/demo";
+    ConfigOptions config;
+};
+
+// Simulates a preset with the config's simulator section and seed, writes it, logs the size.
+Dataset simulate_and_write(const std::string& preset,
+                           const PipelineConfig& config,
+                           const std::string& out) {
+    const auto start = std::chrono::steady_clock::now();
+    const Dataset data = simulate_preset(preset, config.seed, config.simulator);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    spdlog::info("simulated {}: {} scans, {} points in {:.2f} s (seed {}, noise {} m)", preset,
+                 data.scans.size(), data.total_points(), seconds, config.seed,
+                 config.simulator.noise_sigma_m);
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    io::write_dataset_h5(out, data, to_yaml(config));
+    spdlog::info("wrote {}", out);
+    return data;
+}
+
+std::string preset_list() {
+    std::string names;
+    for (const auto& p : simulator_presets()) names += (names.empty() ? "" : ", ") + p;
+    return names;
+}
+
+}  // namespace
+
+void register_simulate_commands(CLI::App& app, const GlobalOptions& /*global*/, Action& action) {
+    auto sim_opts = std::make_shared<SimulateOptions>();
+    CLI::App* sim = app.add_subcommand(
+        "simulate", "ray-cast a built-in scene (tilting or 360° laser) into an HDF5 data set");
+    sim->add_option("--preset,-p", sim_opts->preset, "scene and sensor: " + preset_list())
+        ->required()
+        ->check(CLI::IsMember(simulator_presets()));
+    sim->add_option("--out,-o", sim_opts->out, "output HDF5 data set")->required();
+    CLI::Option* seed =
+        sim->add_option("--seed", sim_opts->seed, "noise seed (default: the config's seed)");
+    CLI::Option* noise =
+        sim->add_option("--noise", sim_opts->noise_m,
+                        "range noise σ in metres (default: simulator.noise_sigma_m, 0.01)")
+            ->check(CLI::Range(0.0, 1.0));
+    sim_opts->config.add_to(*sim);
+    sim->callback([&action, sim_opts, seed, noise] {
+        const bool seed_given = seed->count() > 0;
+        const bool noise_given = noise->count() > 0;
+        action = [sim_opts, seed_given, noise_given] {
+            PipelineConfig config = sim_opts->config.resolve();
+            if (seed_given) config.seed = sim_opts->seed;
+            if (noise_given) config.simulator.noise_sigma_m = sim_opts->noise_m;
+            simulate_and_write(sim_opts->preset, config, sim_opts->out);
+            return 0;
+        };
+    });
+
+    auto demo_opts = std::make_shared<DemoOptions>();
+    CLI::App* demo = app.add_subcommand(
+        "demo", "simulate the corridor_person scene into DIR/corridor_person.h5 and inspect it");
+    demo->add_option("--out,-o", demo_opts->out_dir, "output folder")->capture_default_str();
+    demo_opts->config.add_to(*demo);
+    demo->callback([&action, demo_opts] {
+        action = [demo_opts] {
+            const PipelineConfig config = demo_opts->config.resolve();
+            const std::string path =
+                (std::filesystem::path(demo_opts->out_dir) / "corridor_person.h5").string();
+            simulate_and_write("corridor_person", config, path);
+            // Inspect what the file holds, not the in-memory copy: this also checks the file.
+            std::cout << inspect_report(io::read_dataset_h5(path), path) << std::flush;
+            return 0;
+        };
+    });
+}
 
 }  // namespace recur3d::pipeline

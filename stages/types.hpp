@@ -33,6 +33,7 @@ struct Scan {
     Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();  ///< sensor pose o_s
     double alpha_h_rad = 0.0;  ///< angular resolution along azimuth, radians; 0 = unknown
     double alpha_v_rad = 0.0;  ///< angular resolution along elevation, radians; 0 = unknown
+    std::string alpha_source;  ///< where α came from: "config", "file", "estimated"; "" = unknown
     DropCounts dropped;        ///< what the reader dropped
     std::size_t raw_points = 0;  ///< points in the file before dropping
 };

@@ -1,0 +1,389 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "io/model_file.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+#include "io/hdf5.hpp"
+
+namespace recur3d::io {
+namespace {
+
+std::vector<double> pose_rows(const Eigen::Isometry3d& T) {
+    std::vector<double> v(16);
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) v[static_cast<std::size_t>(4 * r + c)] = T.matrix()(r, c);
+    return v;
+}
+
+Eigen::Isometry3d pose_from(const double* rowmajor) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) T.matrix()(r, c) = rowmajor[4 * r + c];
+    return T;
+}
+
+void write_coverage(H5File& f, const std::string& group, const CoverageAt& c) {
+    f.create_group(group);
+    f.write_attr_double(group, "sigma_factor", c.sigma_factor);
+    f.write_attr_uint64(group, "inliers", c.inliers);
+    f.write_attr_uint64(group, "outliers", c.outliers);
+    f.write_attr_double(group, "inlier_rate", c.inlier_rate);
+    f.write_attr_double(group, "outlier_rate", c.outlier_rate);
+}
+
+CoverageAt read_coverage(const H5File& f, const std::string& group) {
+    CoverageAt c;
+    c.sigma_factor = f.read_attr_double(group, "sigma_factor");
+    c.inliers = f.read_attr_uint64(group, "inliers");
+    c.outliers = f.read_attr_uint64(group, "outliers");
+    c.inlier_rate = f.read_attr_double(group, "inlier_rate");
+    c.outlier_rate = f.read_attr_double(group, "outlier_rate");
+    return c;
+}
+
+void write_alphabet(H5File& f, const Alphabet& a) {
+    f.create_group("alphabet");
+    f.write_attr_double("alphabet", "delta_m", a.delta_m);
+    f.write_attr_int64("alphabet", "patch_size", a.patch_size);
+    f.write_attr_uint64("alphabet", "words", a.words.size());
+    f.write_attr_string("alphabet", "units", "word points in metres, in each word's own frame");
+    const std::size_t p2 = static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
+    std::vector<float> descriptors;
+    std::vector<std::uint64_t> offsets{0};
+    std::vector<float> points;
+    std::vector<std::uint32_t> source_scan, source_feature;
+    for (const Word& w : a.words) {
+        if (w.descriptor.size() != p2)
+            throw std::runtime_error("model file " + f.path() + ": a word's descriptor has " +
+                                     std::to_string(w.descriptor.size()) + " values, expected " +
+                                     std::to_string(p2));
+        descriptors.insert(descriptors.end(), w.descriptor.begin(), w.descriptor.end());
+        for (const Point3f& p : w.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
+        offsets.push_back(offsets.back() + w.points.size());
+        source_scan.push_back(w.source_scan);
+        source_feature.push_back(w.source_feature);
+    }
+    f.write_2d<float>("alphabet/descriptors", descriptors, a.words.size(), p2);
+    f.write_1d("alphabet/point_offsets", offsets);
+    f.write_2d<float>("alphabet/points", points, points.size() / 3, 3);
+    f.write_1d("alphabet/source_scan", source_scan);
+    f.write_1d("alphabet/source_feature", source_feature);
+}
+
+Alphabet read_alphabet_group(const H5File& f) {
+    Alphabet a;
+    a.delta_m = f.read_attr_double("alphabet", "delta_m");
+    a.patch_size = static_cast<int>(f.read_attr_int64("alphabet", "patch_size"));
+    const auto n = f.read_attr_uint64("alphabet", "words");
+    if (a.patch_size < 1 || !(a.delta_m > 0.0))
+        throw std::runtime_error(f.path() + ": alphabet: invalid delta_m or patch_size");
+    const std::size_t p2 = static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
+    const auto desc = f.read_2d<float>("alphabet/descriptors", n, p2);
+    const auto offsets = f.read_1d<std::uint64_t>("alphabet/point_offsets");
+    const auto points = f.read_2d<float>("alphabet/points", kAnyExtent, 3);
+    const auto scans = f.read_1d<std::uint32_t>("alphabet/source_scan");
+    const auto feats = f.read_1d<std::uint32_t>("alphabet/source_feature");
+    if (offsets.size() != n + 1 || scans.size() != n || feats.size() != n || offsets.front() != 0 ||
+        offsets.back() != points.rows)
+        throw std::runtime_error(f.path() + ": alphabet: point_offsets, source_scan or " +
+                                 "source_feature do not match " + std::to_string(n) + " words and " +
+                                 std::to_string(points.rows) + " points");
+    a.words.resize(n);
+    for (std::size_t w = 0; w < n; ++w) {
+        Word& word = a.words[w];
+        word.descriptor.assign(desc.values.begin() + static_cast<std::ptrdiff_t>(w * p2),
+                               desc.values.begin() + static_cast<std::ptrdiff_t>((w + 1) * p2));
+        if (offsets[w + 1] < offsets[w])
+            throw std::runtime_error(f.path() + ": alphabet/point_offsets is not ascending");
+        for (auto i = offsets[w]; i < offsets[w + 1]; ++i)
+            word.points.emplace_back(points.values[3 * i], points.values[3 * i + 1],
+                                     points.values[3 * i + 2]);
+        word.source_scan = scans[w];
+        word.source_feature = feats[w];
+    }
+    return a;
+}
+
+void write_history(H5File& f, const std::vector<RoundRecord>& history) {
+    f.create_group("history");
+    std::vector<std::uint64_t> round, cand, asize, k, inst, rsize, fails;
+    std::vector<double> bic, lnl;
+    std::vector<std::int64_t> acc;
+    for (const RoundRecord& r : history) {
+        round.push_back(r.round);
+        cand.push_back(r.candidates_done);
+        asize.push_back(r.alphabet_size);
+        bic.push_back(r.bic);
+        lnl.push_back(r.log_likelihood);
+        k.push_back(r.k);
+        inst.push_back(r.instances);
+        rsize.push_back(r.reconstruction_size);
+        acc.push_back(r.accepted_feature);
+        fails.push_back(r.failures_in_a_row);
+    }
+    f.write_1d("history/round", round);
+    f.write_1d("history/candidates_done", cand);
+    f.write_1d("history/alphabet_size", asize);
+    f.write_1d("history/bic", bic);
+    f.write_1d("history/log_likelihood", lnl);
+    f.write_1d("history/k", k);
+    f.write_1d("history/instances", inst);
+    f.write_1d("history/reconstruction_size", rsize);
+    f.write_1d("history/accepted_feature", acc);
+    f.write_1d("history/failures_in_a_row", fails);
+}
+
+std::vector<RoundRecord> read_history(const H5File& f) {
+    const auto round = f.read_1d<std::uint64_t>("history/round");
+    const auto cand = f.read_1d<std::uint64_t>("history/candidates_done");
+    const auto asize = f.read_1d<std::uint64_t>("history/alphabet_size");
+    const auto bic = f.read_1d<double>("history/bic");
+    const auto lnl = f.read_1d<double>("history/log_likelihood");
+    const auto k = f.read_1d<std::uint64_t>("history/k");
+    const auto inst = f.read_1d<std::uint64_t>("history/instances");
+    const auto rsize = f.read_1d<std::uint64_t>("history/reconstruction_size");
+    const auto acc = f.read_1d<std::int64_t>("history/accepted_feature");
+    const auto fails = f.read_1d<std::uint64_t>("history/failures_in_a_row");
+    const std::size_t rows = round.size();
+    for (std::size_t n : {cand.size(), asize.size(), bic.size(), lnl.size(), k.size(), inst.size(),
+                          rsize.size(), acc.size(), fails.size()})
+        if (n != rows) throw std::runtime_error(f.path() + ": history columns differ in length");
+    std::vector<RoundRecord> history;
+    for (std::size_t i = 0; i < rows; ++i)
+        history.push_back(RoundRecord{round[i], cand[i], asize[i], bic[i], lnl[i], k[i], inst[i],
+                                      rsize[i], acc[i], fails[i]});
+    return history;
+}
+
+}  // namespace
+
+void write_model_file(const std::string& path, const ModelFile& m) {
+    H5File f = H5File::create(path);
+    write_format(f, kModelFormat, kModelFormatVersion);
+    f.write_attr_string("/", "command", m.command);
+    f.write_attr_string("/", "config", m.config_yaml);
+    f.write_attr_string("/", "input_name", m.input_name);
+    f.write_attr_string("/", "input_path", m.input_path);
+    f.write_attr_uint64("/", "input_hash", m.input_hash);
+    f.write_attr_uint64("/", "input_points", m.input_points);
+    f.write_attr_uint64("/", "seed", m.seed);
+    f.write_attr_double("/", "bic", m.bic);
+    f.write_attr_double("/", "log_likelihood", m.log_likelihood);
+
+    write_alphabet(f, m.alphabet);
+
+    f.create_group("model");
+    f.write_attr_double("model", "epsilon_m", m.epsilon_m);
+    f.write_attr_string("model", "units", "T_world_word: row-major 4x4, metres");
+    std::vector<std::uint32_t> word, feature;
+    std::vector<double> poses;
+    for (const Instance& inst : m.model.instances) {
+        word.push_back(inst.word);
+        feature.push_back(inst.feature);
+        const auto rows = pose_rows(inst.T_world_word);
+        poses.insert(poses.end(), rows.begin(), rows.end());
+    }
+    f.write_1d("model/word", word);
+    f.write_1d("model/feature", feature);
+    f.write_2d<double>("model/T_world_word", poses, m.model.instances.size(), 16);
+
+    write_history(f, m.history);
+    f.write_1d("history/accepted_features", m.accepted_features);
+
+    if (m.has_metrics) {
+        const Metrics& x = m.metrics;
+        f.create_group("metrics");
+        f.write_attr_uint64("metrics", "alphabet_size", x.alphabet_size);
+        f.write_attr_uint64("metrics", "instances", x.instances);
+        f.write_attr_uint64("metrics", "word_points", x.word_points);
+        f.write_attr_uint64("metrics", "data_points", x.data_points);
+        f.write_attr_uint64("metrics", "sparse_data_points", x.sparse_data_points);
+        f.write_attr_uint64("metrics", "reconstruction_points", x.reconstruction_points);
+        f.write_attr_uint64("metrics", "model_bytes", x.model_bytes);
+        f.write_attr_uint64("metrics", "original_bytes", x.original_bytes);
+        f.write_attr_double("metrics", "compression_rate", x.compression_rate);
+        f.write_attr_uint64("metrics", "model_gzip_bytes", x.model_gzip_bytes);
+        f.write_attr_uint64("metrics", "original_gzip_bytes", x.original_gzip_bytes);
+        f.write_attr_double("metrics", "gzip_rate", x.gzip_rate);
+        f.write_attr_double("metrics", "ceiling_inlier_rate", x.ceiling_inlier_rate);
+        f.write_attr_double("metrics", "ceiling_inlier_rate_2sigma", x.ceiling_inlier_rate_2sigma);
+        write_coverage(f, "metrics/at_sigma", x.at_sigma);
+        write_coverage(f, "metrics/at_2sigma", x.at_2sigma);
+    }
+    if (m.has_reduction) {
+        const ReductionReport& r = m.reduction;
+        f.create_group("reduction");
+        f.write_attr_uint64("reduction", "evaluated", r.evaluated);
+        f.write_attr_uint64("reduction", "removed", r.removed);
+        f.write_attr_uint64("reduction", "instances_before", r.instances_before);
+        f.write_attr_uint64("reduction", "instances_after", r.instances_after);
+        f.write_attr_uint64("reduction", "reconstruction_before", r.reconstruction_before);
+        f.write_attr_uint64("reduction", "reconstruction_after", r.reconstruction_after);
+        f.write_attr_uint64("reduction", "covered_before", r.covered_before);
+        f.write_attr_uint64("reduction", "covered_after", r.covered_after);
+        f.write_attr_uint64("reduction", "explained_before", r.explained_before);
+        f.write_attr_uint64("reduction", "explained_after", r.explained_after);
+        f.write_attr_double("reduction", "log_likelihood_before", r.log_likelihood_before);
+        f.write_attr_double("reduction", "log_likelihood_after", r.log_likelihood_after);
+        f.write_attr_double("reduction", "bic_before", r.bic_before);
+        f.write_attr_double("reduction", "bic_after", r.bic_after);
+    }
+    f.create_group("timings");
+    f.write_attr_string("timings", "units", "seconds of wall time per stage");
+    for (const auto& [stage, seconds] : m.timings_s) f.write_attr_double("timings", stage, seconds);
+    std::string order;
+    for (const auto& [stage, seconds] : m.timings_s) order += (order.empty() ? "" : ",") + stage;
+    f.write_attr_string("timings", "order", order);
+    f.commit();
+}
+
+ModelFile read_model_file(const std::string& path) {
+    const H5File f = H5File::open_read(path);
+    check_format(f, kModelFormat, kModelFormatVersion);
+    ModelFile m;
+    m.command = f.read_attr_string("/", "command");
+    m.config_yaml = f.read_attr_string("/", "config");
+    m.input_name = f.read_attr_string("/", "input_name");
+    m.input_path = f.read_attr_string("/", "input_path");
+    m.input_hash = f.read_attr_uint64("/", "input_hash");
+    m.input_points = f.read_attr_uint64("/", "input_points");
+    m.seed = f.read_attr_uint64("/", "seed");
+    m.bic = f.read_attr_double("/", "bic");
+    m.log_likelihood = f.read_attr_double("/", "log_likelihood");
+    m.alphabet = read_alphabet_group(f);
+
+    m.epsilon_m = f.read_attr_double("model", "epsilon_m");
+    const auto word = f.read_1d<std::uint32_t>("model/word");
+    const auto feature = f.read_1d<std::uint32_t>("model/feature");
+    const auto poses = f.read_2d<double>("model/T_world_word", word.size(), 16);
+    if (feature.size() != word.size())
+        throw std::runtime_error(path + ": model/feature has " + std::to_string(feature.size()) +
+                                 " entries, model/word " + std::to_string(word.size()));
+    m.model.instances.resize(word.size());
+    for (std::size_t i = 0; i < word.size(); ++i) {
+        if (word[i] >= m.alphabet.words.size())
+            throw std::runtime_error(path + ": model/word[" + std::to_string(i) + "] = " +
+                                     std::to_string(word[i]) + " but the alphabet has " +
+                                     std::to_string(m.alphabet.words.size()) + " words");
+        m.model.instances[i] = Instance{word[i], pose_from(&poses.values[16 * i]), feature[i]};
+    }
+
+    m.history = read_history(f);
+    m.accepted_features = f.read_1d<std::uint32_t>("history/accepted_features");
+
+    m.has_metrics = f.has("metrics");
+    if (m.has_metrics) {
+        Metrics& x = m.metrics;
+        x.alphabet_size = f.read_attr_uint64("metrics", "alphabet_size");
+        x.instances = f.read_attr_uint64("metrics", "instances");
+        x.word_points = f.read_attr_uint64("metrics", "word_points");
+        x.data_points = f.read_attr_uint64("metrics", "data_points");
+        x.sparse_data_points = f.read_attr_uint64("metrics", "sparse_data_points");
+        x.reconstruction_points = f.read_attr_uint64("metrics", "reconstruction_points");
+        x.model_bytes = f.read_attr_uint64("metrics", "model_bytes");
+        x.original_bytes = f.read_attr_uint64("metrics", "original_bytes");
+        x.compression_rate = f.read_attr_double("metrics", "compression_rate");
+        x.model_gzip_bytes = f.read_attr_uint64("metrics", "model_gzip_bytes");
+        x.original_gzip_bytes = f.read_attr_uint64("metrics", "original_gzip_bytes");
+        x.gzip_rate = f.read_attr_double("metrics", "gzip_rate");
+        x.ceiling_inlier_rate = f.read_attr_double("metrics", "ceiling_inlier_rate");
+        x.ceiling_inlier_rate_2sigma = f.read_attr_double("metrics", "ceiling_inlier_rate_2sigma");
+        x.at_sigma = read_coverage(f, "metrics/at_sigma");
+        x.at_2sigma = read_coverage(f, "metrics/at_2sigma");
+    }
+    m.has_reduction = f.has("reduction");
+    if (m.has_reduction) {
+        ReductionReport& r = m.reduction;
+        r.evaluated = f.read_attr_uint64("reduction", "evaluated");
+        r.removed = f.read_attr_uint64("reduction", "removed");
+        r.instances_before = f.read_attr_uint64("reduction", "instances_before");
+        r.instances_after = f.read_attr_uint64("reduction", "instances_after");
+        r.reconstruction_before = f.read_attr_uint64("reduction", "reconstruction_before");
+        r.reconstruction_after = f.read_attr_uint64("reduction", "reconstruction_after");
+        r.covered_before = f.read_attr_uint64("reduction", "covered_before");
+        r.covered_after = f.read_attr_uint64("reduction", "covered_after");
+        r.explained_before = f.read_attr_uint64("reduction", "explained_before");
+        r.explained_after = f.read_attr_uint64("reduction", "explained_after");
+        r.log_likelihood_before = f.read_attr_double("reduction", "log_likelihood_before");
+        r.log_likelihood_after = f.read_attr_double("reduction", "log_likelihood_after");
+        r.bic_before = f.read_attr_double("reduction", "bic_before");
+        r.bic_after = f.read_attr_double("reduction", "bic_after");
+    }
+    const std::string order = f.read_attr_string("timings", "order");
+    std::size_t start = 0;
+    while (start < order.size()) {
+        auto comma = order.find(',', start);
+        if (comma == std::string::npos) comma = order.size();
+        const std::string stage = order.substr(start, comma - start);
+        m.timings_s.emplace_back(stage, f.read_attr_double("timings", stage));
+        start = comma + 1;
+    }
+    return m;
+}
+
+Alphabet read_alphabet(const std::string& path) {
+    const H5File f = H5File::open_read(path);
+    check_format(f, kModelFormat, kModelFormatVersion);
+    return read_alphabet_group(f);
+}
+
+void write_checkpoint(const std::string& path, const Checkpoint& c) {
+    H5File f = H5File::create(path);
+    write_format(f, kCheckpointFormat, kCheckpointFormatVersion);
+    f.write_attr_string("/", "config", c.config_yaml);
+    f.write_attr_string("/", "input_path", c.input_path);
+    f.write_attr_uint64("/", "input_hash", c.input_hash);
+    f.write_attr_uint64("/", "seed", c.seed);
+    f.write_attr_uint64("/", "round", c.progress.round);
+    f.write_attr_uint64("/", "candidates_done", c.progress.candidates_done);
+    f.write_attr_uint64("/", "failures_in_a_row", c.progress.failures_in_a_row);
+    write_history(f, c.history);
+    f.write_1d("history/accepted_features", c.accepted_features);
+    f.commit();
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+    const H5File f = H5File::open_read(path);
+    check_format(f, kCheckpointFormat, kCheckpointFormatVersion);
+    Checkpoint c;
+    c.config_yaml = f.read_attr_string("/", "config");
+    c.input_path = f.read_attr_string("/", "input_path");
+    c.input_hash = f.read_attr_uint64("/", "input_hash");
+    c.seed = f.read_attr_uint64("/", "seed");
+    c.progress.round = f.read_attr_uint64("/", "round");
+    c.progress.candidates_done = f.read_attr_uint64("/", "candidates_done");
+    c.progress.failures_in_a_row = f.read_attr_uint64("/", "failures_in_a_row");
+    c.history = read_history(f);
+    c.accepted_features = f.read_1d<std::uint32_t>("history/accepted_features");
+    std::size_t accepted_rounds = 0;
+    for (const RoundRecord& r : c.history) accepted_rounds += r.accepted_feature >= 0 ? 1 : 0;
+    if (c.history.empty() || c.history.back().round != c.progress.round ||
+        accepted_rounds != c.accepted_features.size())
+        throw std::runtime_error(path + ": checkpoint is inconsistent (history of " +
+                                 std::to_string(c.history.size()) + " rounds, round attribute " +
+                                 std::to_string(c.progress.round) + ", " +
+                                 std::to_string(c.accepted_features.size()) + " accepted features)");
+    return c;
+}
+
+std::uint64_t dataset_hash(const Dataset& data) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    auto mix = [&h](const void* bytes, std::size_t n) {
+        const auto* p = static_cast<const unsigned char*>(bytes);
+        for (std::size_t i = 0; i < n; ++i) {
+            h ^= p[i];
+            h *= 0x100000001b3ULL;
+        }
+    };
+    for (const Scan& s : data.scans) {
+        const std::uint64_t n = s.points.size();
+        mix(&n, sizeof n);
+        if (!s.points.empty()) mix(s.points.data(), s.points.size() * sizeof(Point3f));
+        mix(s.T_world_sensor.matrix().data(), 16 * sizeof(double));
+    }
+    return h;
+}
+
+}  // namespace recur3d::io

@@ -1,0 +1,144 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/evaluation.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "stages/data_cloud.hpp"
+#include "stages/knn.hpp"
+
+namespace recur3d::pipeline {
+
+PipelineConfig model_config(const io::ModelFile& model, const std::string& path) {
+    return parse_config(model.config_yaml, path + " (config attribute)");
+}
+
+Evaluation evaluate_model(const io::ModelFile& model, const Dataset& data,
+                          const PipelineConfig& config) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Evaluation e;
+    const DataCloud cloud(data);
+    const std::vector<double> sigmas = compute_sigmas(data, config.likelihood);
+    e.reconstruction = reconstruct(model.alphabet, model.model, model.epsilon_m);
+    e.metrics = compute_metrics(cloud, sigmas, model.alphabet, model.model, e.reconstruction,
+                                config.metrics);
+    std::size_t word_points = 0;
+    for (const Word& w : model.alphabet.words) word_points += w.points.size();
+    e.bic = evaluate_bic(cloud.points(), sigmas, e.reconstruction.points, word_points,
+                         model.model.instances.size(), config.likelihood);
+    e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return e;
+}
+
+std::uint32_t most_frequent_word(const Model& model, std::size_t alphabet_size) {
+    std::vector<std::size_t> count(alphabet_size, 0);
+    for (const Instance& i : model.instances)
+        if (i.word < alphabet_size) ++count[i.word];
+    std::uint32_t best = kNoWord;
+    for (std::size_t w = 0; w < alphabet_size; ++w)
+        if (count[w] > 0 && (best == kNoWord || count[w] > count[best]))
+            best = static_cast<std::uint32_t>(w);
+    return best;
+}
+
+ColouredCloud colour_reconstruction(const Reconstruction& r, std::uint32_t most_frequent,
+                                    const PointCloud* uncovered) {
+    ColouredCloud out;
+    out.points = r.points;
+    out.rgb.reserve(r.points.size() + (uncovered ? uncovered->size() : 0));
+    for (std::size_t i = 0; i < r.points.size(); ++i)
+        out.rgb.push_back(r.word[i] == most_frequent ? kMostFrequentColour : kOtherWordColour);
+    if (uncovered != nullptr) {
+        out.points.insert(out.points.end(), uncovered->begin(), uncovered->end());
+        out.rgb.insert(out.rgb.end(), uncovered->size(), kUncoveredColour);
+    }
+    return out;
+}
+
+PointCloud uncovered_points(const PointCloud& data, std::span<const double> sigmas,
+                            const PointCloud& reconstruction, double sigma_factor) {
+    std::vector<std::uint8_t> covered(data.size(), 0);
+    if (!reconstruction.empty()) {
+        const KdTree tree(reconstruction);
+        tbb::parallel_for(std::size_t{0}, data.size(), [&](std::size_t i) {
+            Neighbor n;
+            if (tree.nearest(data[i], n) &&
+                static_cast<double>(n.squared_dist) <=
+                    sigma_factor * sigma_factor * sigmas[i] * sigmas[i])
+                covered[i] = 1;
+        });
+    }
+    PointCloud out;
+    for (std::size_t i = 0; i < data.size(); ++i)
+        if (!covered[i]) out.push_back(data[i]);
+    return out;
+}
+
+namespace {
+double runtime_of(const io::ModelFile& m) {
+    for (const auto& [stage, s] : m.timings_s)
+        if (stage == "total") return s;
+    return 0.0;
+}
+}  // namespace
+
+std::string metrics_json(const io::ModelFile& model, const Evaluation& e) {
+    const Metrics& m = e.metrics;
+    std::ostringstream o;
+    o.precision(10);
+    o << "{\"alphabet_size\": " << m.alphabet_size << ", \"instances\": " << m.instances
+      << ", \"word_points\": " << m.word_points << ", \"data_points\": " << m.data_points
+      << ", \"sparse_data_points\": " << m.sparse_data_points
+      << ", \"reconstruction_points\": " << m.reconstruction_points
+      << ", \"model_bytes\": " << m.model_bytes << ", \"original_bytes\": " << m.original_bytes
+      << ", \"compression_rate\": " << m.compression_rate << ", \"gzip_rate\": " << m.gzip_rate
+      << ", \"inliers\": " << m.at_sigma.inlier_rate << ", \"outliers\": " << m.at_sigma.outlier_rate
+      << ", \"inliers_2sigma\": " << m.at_2sigma.inlier_rate
+      << ", \"outliers_2sigma\": " << m.at_2sigma.outlier_rate
+      << ", \"ceiling_inliers\": " << m.ceiling_inlier_rate
+      << ", \"ceiling_inliers_2sigma\": " << m.ceiling_inlier_rate_2sigma
+      << ", \"bic\": " << e.bic.bic << ", \"log_likelihood\": " << e.bic.log_likelihood
+      << ", \"k\": " << e.bic.k << ", \"epsilon_m\": " << model.epsilon_m
+      << ", \"delta_m\": " << model.alphabet.delta_m << ", \"runtime_s\": " << runtime_of(model)
+      << ", \"timings_s\": {";
+    bool first = true;
+    for (const auto& [stage, s] : model.timings_s) {
+        o << (first ? "" : ", ") << "\"" << stage << "\": " << s;
+        first = false;
+    }
+    o << "}, \"evaluate_s\": " << e.seconds << "}\n";
+    return o.str();
+}
+
+std::string metrics_text(const io::ModelFile& model, const Evaluation& e) {
+    const Metrics& m = e.metrics;
+    char buf[2048];
+    std::snprintf(buf, sizeof buf,
+                  "alphabet size |A|     %zu words (%zu points)\n"
+                  "instances |M|         %zu\n"
+                  "word radius delta     %.3f m, epsilon %.4f m\n"
+                  "data points N         %zu (%zu after epsilon sparsification)\n"
+                  "reconstruction |R^|   %zu points\n"
+                  "compression rate      %.1f %%  (%llu / %llu bytes)\n"
+                  "gzip rate             %.1f %%\n"
+                  "inliers / outliers    %.1f %% / %.1f %%  at sigma (the paper's definition)\n"
+                  "                      %.1f %% / %.1f %%  at 2 sigma (one beam spacing)\n"
+                  "ceiling (data sparsified with epsilon): %.1f %% at sigma, %.1f %% at 2 sigma\n"
+                  "BIC                   %.6g  (ln L %.6g, k %zu)\n"
+                  "run time              %.1f s\n",
+                  m.alphabet_size, m.word_points, m.instances, model.alphabet.delta_m,
+                  model.epsilon_m, m.data_points, m.sparse_data_points, m.reconstruction_points,
+                  100.0 * m.compression_rate, static_cast<unsigned long long>(m.model_bytes),
+                  static_cast<unsigned long long>(m.original_bytes), 100.0 * m.gzip_rate,
+                  100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate,
+                  100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
+                  100.0 * m.ceiling_inlier_rate, 100.0 * m.ceiling_inlier_rate_2sigma, e.bic.bic,
+                  e.bic.log_likelihood, e.bic.k, runtime_of(model));
+    return buf;
+}
+
+}  // namespace recur3d::pipeline

@@ -1,0 +1,92 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/inspect.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace recur3d::pipeline {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+/// x, or +0 if it would print as "-0.0…" with that many decimals (a report, not data).
+double shown(double x, int decimals) {
+    return std::abs(x) < 0.5 * std::pow(10.0, -decimals) ? 0.0 : x;
+}
+
+std::string dropped_text(const DropCounts& d) {
+    return fmt::format("{} (non-finite {}, zero range {}, out of range {}, duplicates {})",
+                       d.total(), d.non_finite, d.zero_range, d.out_of_range, d.duplicates);
+}
+
+std::string alpha_text(const Scan& scan) {
+    if (scan.alpha_h_rad <= 0.0 && scan.alpha_v_rad <= 0.0) return "unknown";
+    const std::string source = scan.alpha_source.empty() ? "source unknown" : scan.alpha_source;
+    return fmt::format("h {:.4f} deg, v {:.4f} deg ({})", scan.alpha_h_rad * kDegPerRad,
+                       scan.alpha_v_rad * kDegPerRad, source);
+}
+
+}  // namespace
+
+Eigen::Vector3d roll_pitch_yaw(const Eigen::Matrix3d& r) {
+    // R = Rz(y)·Ry(p)·Rx(r) gives R(2,0) = −sin p, R(2,1) = cos p sin r, R(1,0) = cos p sin y.
+    const double sin_pitch = std::clamp(-r(2, 0), -1.0, 1.0);
+    if (std::abs(sin_pitch) > 1.0 - 1e-12) {
+        // Gimbal lock: only yaw ∓ roll is defined; report it all as yaw.
+        return {0.0, std::copysign(M_PI / 2, sin_pitch), std::atan2(-r(0, 1), r(1, 1))};
+    }
+    return {std::atan2(r(2, 1), r(2, 2)), std::asin(sin_pitch), std::atan2(r(1, 0), r(0, 0))};
+}
+
+std::string inspect_report(const Dataset& data, const std::string& path) {
+    std::string out = fmt::format("{}: data set '{}', {} scan{}\n", path, data.name,
+                                  data.scans.size(), data.scans.size() == 1 ? "" : "s");
+    DropCounts total_dropped;
+    std::size_t total_raw = 0;
+    for (std::size_t i = 0; i < data.scans.size(); ++i) {
+        const Scan& scan = data.scans[i];
+        out += fmt::format("scan {} '{}'{}\n", i, scan.name,
+                           scan.source.empty() ? "" : " from " + scan.source);
+        out += fmt::format("  points   {} of {} read; dropped {}\n", scan.points.size(),
+                           scan.raw_points, dropped_text(scan.dropped));
+        if (scan.points.empty()) {
+            out += "  bbox     (no points)\n";
+        } else {
+            Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+            Eigen::Vector3f hi = -lo;
+            for (const auto& p : scan.points) {
+                lo = lo.cwiseMin(p);
+                hi = hi.cwiseMax(p);
+            }
+            const auto xyz = [](const Eigen::Vector3f& v) {
+                return fmt::format("({:.3f}, {:.3f}, {:.3f})", shown(v.x(), 3), shown(v.y(), 3),
+                                   shown(v.z(), 3));
+            };
+            const Eigen::Vector3f size = hi - lo;
+            out += fmt::format("  bbox     min {} m, max {} m, size {:.3f} × {:.3f} × {:.3f} m\n",
+                               xyz(lo), xyz(hi), size.x(), size.y(), size.z());
+        }
+        const Eigen::Vector3d t = scan.T_world_sensor.translation();
+        const Eigen::Vector3d rpy = roll_pitch_yaw(scan.T_world_sensor.linear()) * kDegPerRad;
+        out += fmt::format(
+            "  sensor   at ({:.3f}, {:.3f}, {:.3f}) m, roll {:.2f} pitch {:.2f} yaw {:.2f} deg\n",
+            shown(t.x(), 3), shown(t.y(), 3), shown(t.z(), 3), shown(rpy.x(), 2), shown(rpy.y(), 2),
+            shown(rpy.z(), 2));
+        out += fmt::format("  alpha    {}\n", alpha_text(scan));
+        total_raw += scan.raw_points;
+        total_dropped.non_finite += scan.dropped.non_finite;
+        total_dropped.zero_range += scan.dropped.zero_range;
+        total_dropped.out_of_range += scan.dropped.out_of_range;
+        total_dropped.duplicates += scan.dropped.duplicates;
+    }
+    out += fmt::format("total: {} scan{}, {} points of {} read; dropped {}\n", data.scans.size(),
+                       data.scans.size() == 1 ? "" : "s", data.total_points(), total_raw,
+                       dropped_text(total_dropped));
+    return out;
+}
+
+}  // namespace recur3d::pipeline

@@ -1,0 +1,105 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/learning_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+
+#include "pipeline/random.hpp"
+#include "pipeline/run.hpp"
+
+namespace recur3d::pipeline {
+
+std::atomic<int> g_interrupt_signal{0};
+
+namespace {
+extern "C" void on_signal(int sig) { g_interrupt_signal.store(sig); }
+}  // namespace
+
+void install_interrupt_handlers() {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+}
+
+void check_checkpoint_matches(const io::Checkpoint& c, const std::string& checkpoint_path,
+                              const PipelineConfig& config, const Dataset& data) {
+    if (c.config_yaml != to_yaml(config))
+        throw std::runtime_error(checkpoint_path +
+                                 ": checkpoint was written with another config; refusing to "
+                                 "resume (remove it to start afresh)");
+    if (c.input_hash != io::dataset_hash(data))
+        throw std::runtime_error(checkpoint_path + ": checkpoint belongs to other input data (" +
+                                 c.input_path + "); refusing to resume");
+}
+
+LearningSession::LearningSession(AlphabetLearner& learner, const PipelineConfig& config,
+                                 const Dataset& data, const std::string& input_path,
+                                 bool show_progress, RoundCallback on_round,
+                                 const CheckpointOptions& checkpoints)
+    : learner_(learner),
+      config_yaml_(to_yaml(config)),
+      input_path_(input_path),
+      input_hash_(io::dataset_hash(data)),
+      seed_(config.seed),
+      sequence_(draw_candidate_sequence(
+          config.seed, static_cast<std::uint32_t>(learner.features().size()),
+          static_cast<std::uint32_t>(config.learning.max_candidates))),
+      checkpoints_(checkpoints) {
+    RunOptions progress_options;
+    progress_options.show_progress = show_progress;
+    progress_options.on_round = std::move(on_round);
+    on_round_ = detail::progress_callback(config, progress_options, sequence_.size());
+    if (checkpoints.resume != nullptr) {
+        // Replaying the accepted words rebuilds the learner's state exactly (the learner is
+        // deterministic); the draws continue where the checkpoint stopped.
+        for (std::uint32_t f : checkpoints.resume->accepted_features) learner_.accept(f);
+        history_ = checkpoints.resume->history;
+        loop_ = std::make_unique<LearningLoop>(sequence_, config.learning,
+                                               checkpoints.resume->progress);
+        spdlog::info("resumed at round {} ({} candidates done, |A| {})",
+                     checkpoints.resume->progress.round,
+                     checkpoints.resume->progress.candidates_done,
+                     learner_.alphabet().words.size());
+    } else {
+        loop_ = std::make_unique<LearningLoop>(sequence_, config.learning);
+        keep(loop_->record(learner_, -1));
+    }
+}
+
+void LearningSession::complete(std::span<const BicTerms> terms) {
+    keep(loop_->complete_round(learner_, terms));
+    const std::size_t round = history_.back().round;
+    if (!checkpoints_.path.empty() && checkpoints_.every_rounds > 0 &&
+        round % checkpoints_.every_rounds == 0 && !loop_->finished())
+        write_checkpoint();
+    if (const int sig = g_interrupt_signal.load(); sig != 0) {
+        if (checkpoints_.path.empty())
+            throw Interrupted("interrupted by signal " + std::to_string(sig) +
+                              " at round " + std::to_string(round) + " (no checkpoint file set)");
+        write_checkpoint();
+        throw Interrupted("interrupted by signal " + std::to_string(sig) + " at round " +
+                          std::to_string(round) + "; checkpoint written to " + checkpoints_.path +
+                          ", continue with --resume");
+    }
+}
+
+void LearningSession::keep(const RoundRecord& r) {
+    history_.push_back(r);
+    on_round_(r, learner_);
+}
+
+void LearningSession::write_checkpoint() const {
+    io::Checkpoint c;
+    c.config_yaml = config_yaml_;
+    c.input_path = input_path_;
+    c.input_hash = input_hash_;
+    c.seed = seed_;
+    c.accepted_features = learner_.accepted_features();
+    c.history = history_;
+    c.progress = loop_->progress();
+    io::write_checkpoint(checkpoints_.path, c);
+    spdlog::debug("checkpoint at round {} written to {}", c.progress.round, checkpoints_.path);
+}
+
+}  // namespace recur3d::pipeline

@@ -1,0 +1,197 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// `learn`, `encode`, `reconstruct` and `evaluate`.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "io/dataset_reader.hpp"
+#include "io/model_file.hpp"
+#include "io/ply.hpp"
+#include "pipeline/cli.hpp"
+#include "pipeline/evaluation.hpp"
+#include "pipeline/run.hpp"
+#include "stages/data_cloud.hpp"
+
+namespace recur3d::pipeline {
+namespace {
+
+struct ModelCommandOptions {
+    ConfigOptions config;
+    std::string input;
+    std::string out;
+    std::string alphabet;
+    std::string model;
+    std::string ply;
+    std::uint64_t seed = 0;
+    bool seed_given = false;
+    bool serial = false;
+    bool json = false;
+    std::string checkpoint;           // "" = OUT.ckpt
+    std::size_t checkpoint_every = 25;
+    bool resume = false;
+};
+
+Dataset load_input(const std::string& path, const PipelineConfig& config) {
+    Dataset data = io::read_dataset(path, config.input);
+    spdlog::info("read {}: {} scans, {} points", path, data.scans.size(), data.total_points());
+    return data;
+}
+
+void log_config(const PipelineConfig& config) {
+    spdlog::info("config: delta {} m, lambda {}, {} candidates ({} per round), criterion {}, seed {}",
+                 config.features.delta_m, config.likelihood.lambda, config.learning.max_candidates,
+                 config.learning.candidates_per_round, config.likelihood.criterion, config.seed);
+    spdlog::debug("effective config:\n{}", to_yaml(config));
+}
+
+void write_coloured_ply(const std::string& path, const io::ModelFile& model,
+                        const Reconstruction& r, const PointCloud* uncovered) {
+    const auto coloured = colour_reconstruction(
+        r, most_frequent_word(model.model, model.alphabet.words.size()), uncovered);
+    io::write_ply(path, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
+    spdlog::info("wrote {} ({} points)", path, coloured.points.size());
+}
+
+int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& global, bool encode) {
+    PipelineConfig config = o.config.resolve();
+    if (o.seed_given) config.seed = o.seed;
+    std::unique_ptr<Alphabet> alphabet;
+    if (encode) {
+        // The alphabet's words were cut with its own δ and descriptor; features of the new data
+        // must be made the same way, so the feature section comes from the alphabet's file.
+        const io::ModelFile source = io::read_model_file(o.alphabet);
+        const PipelineConfig source_config = model_config(source, o.alphabet);
+        if (o.config.config_path.empty() && o.config.overrides.empty()) config = source_config;
+        config.features = source_config.features;
+        alphabet = std::make_unique<Alphabet>(source.alphabet);
+        spdlog::info("alphabet {}: {} words, delta {} m", o.alphabet, alphabet->words.size(),
+                     alphabet->delta_m);
+    }
+    log_config(config);
+    const Dataset data = load_input(o.input, config);
+    RunOptions options;
+    options.input_path = o.input;
+    options.show_progress = !global.quiet;
+    options.fixed_alphabet = alphabet.get();
+    options.output_path = o.out;
+    std::unique_ptr<io::Checkpoint> resume;
+    if (!encode) {
+        options.checkpoints.path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+        options.checkpoints.every_rounds = o.checkpoint_every;
+        if (o.resume) {
+            if (!std::filesystem::exists(options.checkpoints.path))
+                throw std::runtime_error("--resume: no checkpoint at " + options.checkpoints.path);
+            resume = std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
+            check_checkpoint_matches(*resume, options.checkpoints.path, config, data);
+            options.checkpoints.resume = resume.get();
+        } else if (std::filesystem::exists(options.checkpoints.path)) {
+            throw UsageError(options.checkpoints.path +
+                             " exists: an earlier run was interrupted. Continue it with --resume, "
+                             "or remove the file to start afresh");
+        }
+        install_interrupt_handlers();
+    }
+    const RunResult result =
+        o.serial ? run_serial(data, config, options) : run_graph(data, config, options);
+    // The model file is complete (written via .tmp and renamed): the checkpoint has served.
+    if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
+    const Metrics& m = result.file.metrics;
+    spdlog::info("features: {} ({} interest, {} uniform)", result.feature_count,
+                 result.features.interest, result.features.uniform);
+    spdlog::info("|A| {}, |M| {}, compression {:.1f} %, inliers {:.1f} % / outliers {:.1f} % at "
+                 "2 sigma ({:.1f} % / {:.1f} % at sigma)",
+                 m.alphabet_size, m.instances, 100.0 * m.compression_rate,
+                 100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
+                 100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate);
+    if (!o.ply.empty()) write_coloured_ply(o.ply, result.file, result.reconstruction, nullptr);
+    return 0;
+}
+
+int run_reconstruct(const ModelCommandOptions& o) {
+    const io::ModelFile model = io::read_model_file(o.model);
+    const Reconstruction r = reconstruct(model.alphabet, model.model, model.epsilon_m);
+    if (o.input.empty()) {
+        write_coloured_ply(o.out, model, r, nullptr);
+        return 0;
+    }
+    const PipelineConfig config = model_config(model, o.model);
+    const Dataset data = load_input(o.input, config);
+    const DataCloud cloud(data);
+    const auto sigmas = compute_sigmas(data, config.likelihood);
+    // Black = original points no R̂ point explains within one beam spacing (2σ_i).
+    const PointCloud uncovered = uncovered_points(cloud.points(), sigmas, r.points, 2.0);
+    write_coloured_ply(o.out, model, r, &uncovered);
+    return 0;
+}
+
+int run_evaluate(const ModelCommandOptions& o) {
+    const io::ModelFile model = io::read_model_file(o.model);
+    PipelineConfig config = model_config(model, o.model);
+    if (!o.config.config_path.empty() || !o.config.overrides.empty()) {
+        const PipelineConfig given = o.config.resolve();
+        config.input = given.input;  // how to read the data may differ; σ and metrics may not
+    }
+    const Dataset data = load_input(o.input, config);
+    if (io::dataset_hash(data) != model.input_hash)
+        spdlog::warn("{} is not the input the model was made from ({}); the instances were "
+                     "placed for that data",
+                     o.input, model.input_path);
+    const Evaluation e = evaluate_model(model, data, config);
+    std::cout << (o.json ? metrics_json(model, e) : metrics_text(model, e));
+    return 0;
+}
+
+}  // namespace
+
+void register_model_commands(CLI::App& app, const GlobalOptions& global, Action& action) {
+    auto o = std::make_shared<ModelCommandOptions>();
+
+    auto* learn = app.add_subcommand("learn", "learn an alphabet and a model from a data set");
+    learn->add_option("--input,-i", o->input, "data set (any supported format)")->required();
+    learn->add_option("--out,-o", o->out, "model file to write (.h5)")->required();
+    learn->add_option("--seed", o->seed, "seed of the candidate draws (overrides the config)")
+        ->each([o](const std::string&) { o->seed_given = true; });
+    learn->add_option("--ply", o->ply, "also write the coloured reconstruction as PLY");
+    learn->add_flag("--serial", o->serial, "run the serial driver instead of the flow graph");
+    learn->add_option("--checkpoint", o->checkpoint, "checkpoint file (default OUT.ckpt)");
+    learn->add_option("--checkpoint-every", o->checkpoint_every,
+                      "write the checkpoint every N rounds (0 = only on SIGINT/SIGTERM)");
+    learn->add_flag("--resume", o->resume, "continue an interrupted run from its checkpoint");
+    o->config.add_to(*learn);
+    learn->callback([o, &global, &action] {
+        action = [o, &global] { return run_learn_or_encode(*o, global, false); };
+    });
+
+    auto* encode = app.add_subcommand(
+        "encode", "model a data set with a known alphabet (the paper's scene rebuilding)");
+    encode->add_option("--alphabet,-a", o->alphabet, "model file whose alphabet to use")
+        ->required()
+        ->check(CLI::ExistingFile);
+    encode->add_option("--input,-i", o->input, "data set to encode")->required();
+    encode->add_option("--out,-o", o->out, "model file to write (.h5)")->required();
+    encode->add_option("--ply", o->ply, "also write the coloured reconstruction as PLY");
+    encode->add_flag("--serial", o->serial, "run the serial driver instead of the flow graph");
+    o->config.add_to(*encode);
+    encode->callback([o, &global, &action] {
+        action = [o, &global] { return run_learn_or_encode(*o, global, true); };
+    });
+
+    auto* recon = app.add_subcommand("reconstruct", "write the reconstruction R^ as coloured PLY");
+    recon->add_option("--model,-m", o->model, "model file")->required()->check(CLI::ExistingFile);
+    recon->add_option("--out,-o", o->out, "PLY file to write")->required();
+    recon->add_option("--input,-i", o->input,
+                      "original data: points not covered within 2 sigma are added in black");
+    recon->callback([o, &action] { action = [o] { return run_reconstruct(*o); }; });
+
+    auto* eval = app.add_subcommand("evaluate", "metrics of a model against a data set");
+    eval->add_option("--model,-m", o->model, "model file")->required()->check(CLI::ExistingFile);
+    eval->add_option("--input,-i", o->input, "the data set")->required();
+    eval->add_flag("--json", o->json, "one JSON object instead of a table");
+    o->config.add_to(*eval);
+    eval->callback([o, &action] { action = [o] { return run_evaluate(*o); }; });
+}
+
+}  // namespace recur3d::pipeline

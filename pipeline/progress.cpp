@@ -1,0 +1,79 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/progress.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace recur3d::pipeline {
+
+Progress::Progress(std::string label, std::size_t total, bool enabled)
+    : label_(std::move(label)),
+      total_(total),
+      enabled_(enabled),
+      tty_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_print_(start_) {}
+
+Progress::~Progress() { finish(); }
+
+std::string Progress::format_duration(double seconds) {
+    if (!std::isfinite(seconds) || seconds < 0.0) return "?";
+    char buf[32];
+    if (seconds < 60.0) {
+        std::snprintf(buf, sizeof buf, "%.1fs", seconds);
+    } else if (seconds < 3600.0) {
+        const int s = static_cast<int>(seconds);
+        std::snprintf(buf, sizeof buf, "%dm%02ds", s / 60, s % 60);
+    } else {
+        const int m = static_cast<int>(seconds / 60.0);
+        std::snprintf(buf, sizeof buf, "%dh%02dm", m / 60, m % 60);
+    }
+    return buf;
+}
+
+std::string Progress::line(std::size_t done, const std::string& detail) const {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
+    const double eta =
+        rate > 0.0 && total_ >= done ? static_cast<double>(total_ - done) / rate : NAN;
+    char buf[160];
+    const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    std::snprintf(buf, sizeof buf, "%s %zu/%zu (%.0f%%) %.2f/s ETA %s", label_.c_str(), done,
+                  total_, pct, rate, format_duration(eta).c_str());
+    std::string out = buf;
+    if (!detail.empty()) out += "  " + detail;
+    return out;
+}
+
+void Progress::update(std::size_t done, const std::string& detail) {
+    done_ = done;
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_print_).count();
+    if (tty_) {
+        if (since < 0.2 && done < total_) return;
+        last_print_ = now;
+        std::fprintf(stderr, "\r\033[K%s", line(done, detail).c_str());
+        std::fflush(stderr);
+    } else if (since >= 30.0) {
+        last_print_ = now;
+        spdlog::info("{}", line(done, detail));
+    }
+}
+
+void Progress::finish(const std::string& detail) {
+    if (finished_) return;
+    finished_ = true;
+    if (enabled_ && tty_) std::fprintf(stderr, "\r\033[K");
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    spdlog::info("{} done: {} in {}{}", label_, done_, format_duration(elapsed),
+                 detail.empty() ? "" : ", " + detail);
+}
+
+}  // namespace recur3d::pipeline

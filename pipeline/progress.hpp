@@ -1,0 +1,43 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace recur3d::pipeline {
+
+/// A done/total progress line with rate and ETA for long work.
+/// On a terminal it redraws one line on stderr (at most 5 times a second); otherwise (a log
+/// file, a cluster job) it logs an info line every 30 s, so overnight logs show the pace.
+/// Disabled (e.g. --quiet), it prints nothing; finish() still logs one info line.
+class Progress {
+public:
+    Progress(std::string label, std::size_t total, bool enabled);
+    ~Progress();
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
+
+    /// Reports `done` of total, with a free text (e.g. "|A| 12, BIC 4.1e5") after the numbers.
+    void update(std::size_t done, const std::string& detail = "");
+    /// Ends the line and logs the elapsed time and mean rate.
+    void finish(const std::string& detail = "");
+
+    /// "1h02m", "4m05s", "12.3s".
+    static std::string format_duration(double seconds);
+
+private:
+    std::string line(std::size_t done, const std::string& detail) const;
+
+    std::string label_;
+    std::size_t total_;
+    bool enabled_;
+    bool tty_;
+    bool finished_ = false;
+    std::size_t done_ = 0;
+    std::chrono::steady_clock::time_point start_;
+    std::chrono::steady_clock::time_point last_print_;
+};
+
+}  // namespace recur3d::pipeline

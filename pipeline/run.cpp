@@ -1,0 +1,115 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <memory>
+
+#include "io/model_file.hpp"
+#include "pipeline/progress.hpp"
+#include "pipeline/run.hpp"
+#include "stages/instance_reduction.hpp"
+#include "stages/metrics.hpp"
+
+namespace recur3d::pipeline {
+
+LearnerSettings learner_settings(const PipelineConfig& config) {
+    LearnerSettings s;
+    s.delta_m = config.features.delta_m;
+    s.epsilon_m = config.reconstruction.epsilon_m;
+    s.words = config.words;
+    s.model = config.model;
+    s.likelihood = config.likelihood;
+    return s;
+}
+
+namespace detail {
+
+RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
+                                std::size_t candidates) {
+    // Shared so that the std::function stays copyable; the Progress lives as long as the run.
+    auto progress = std::make_shared<Progress>("learn", candidates, options.show_progress);
+    auto user = options.on_round;
+    const bool mdl = config.likelihood.criterion == "mdl";
+    return [progress, user, mdl](const RoundRecord& r, const AlphabetLearner& learner) {
+        char detail[160];
+        std::snprintf(detail, sizeof detail, "|A| %zu  %s %.6g  lnL %.6g  |M| %zu", r.alphabet_size,
+                      mdl ? "MDL" : "BIC", r.bic, r.log_likelihood, r.instances);
+        progress->update(r.candidates_done, detail);
+        if (r.accepted_feature >= 0)
+            spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round,
+                          r.accepted_feature, detail, r.alphabet_size);
+        if (user) user(r, learner);
+    };
+}
+
+void add_timing(RunResult& result, const std::string& stage, double seconds) {
+    result.file.timings_s.emplace_back(stage, seconds);
+}
+
+void reduce(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result) {
+    if (!config.reduction.enabled) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    io::ModelFile& f = result.file;
+    f.reduction = reduce_instances(learner, config.reduction);
+    f.has_reduction = true;
+    spdlog::info("instance reduction: |M| {} -> {} ({} removed), ln L {:.6g} -> {:.6g}, "
+                 "covered points {} -> {}",
+                 f.reduction.instances_before, f.reduction.instances_after, f.reduction.removed,
+                 f.reduction.log_likelihood_before, f.reduction.log_likelihood_after,
+                 f.reduction.covered_before, f.reduction.covered_after);
+    add_timing(result, "reduction",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void finish(const AlphabetLearner& learner, const Dataset& data, const PipelineConfig& config,
+            const RunOptions& options, std::vector<RoundRecord> history, RunResult& result) {
+    const auto t0 = std::chrono::steady_clock::now();
+    io::ModelFile& f = result.file;
+    f.alphabet = learner.alphabet();
+    f.model = learner.model();
+    result.reconstruction = learner.reconstruction();
+    f.metrics = compute_metrics(learner.cloud(), learner.sigmas(), f.alphabet, f.model,
+                                result.reconstruction, config.metrics);
+    f.has_metrics = true;
+    add_timing(result, "metrics",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+
+    const BicTerms terms = learner.current();
+    f.bic = terms.bic;
+    f.log_likelihood = terms.log_likelihood;
+    f.epsilon_m = learner.epsilon_m();
+    f.history = std::move(history);
+    f.accepted_features = learner.accepted_features();
+    f.command = options.fixed_alphabet != nullptr ? "encode" : "learn";
+    f.config_yaml = to_yaml(config);
+    f.input_name = data.name;
+    f.input_path = options.input_path;
+    f.input_hash = io::dataset_hash(data);
+    f.input_points = data.total_points();
+    f.seed = config.seed;
+    double total = 0.0;
+    for (const auto& [stage, s] : f.timings_s) total += s;
+    add_timing(result, "total", total);
+}
+
+void write(const RunOptions& options, const RunResult& result) {
+    if (options.output_path.empty()) return;
+    io::write_model_file(options.output_path, result.file);
+    spdlog::info("wrote {}", options.output_path);
+}
+
+DatasetFeatures concatenate(std::vector<ScanFeatures> scans) {
+    DatasetFeatures out;
+    out.scan_begin.push_back(0);
+    for (ScanFeatures& s : scans) {
+        out.features.insert(out.features.end(), std::make_move_iterator(s.features.begin()),
+                            std::make_move_iterator(s.features.end()));
+        out.scans.push_back(s.counts);
+        out.scan_begin.push_back(out.features.size());
+    }
+    return out;
+}
+
+}  // namespace detail
+}  // namespace recur3d::pipeline

@@ -1,0 +1,63 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "io/model_file.hpp"
+#include "pipeline/config.hpp"
+#include "pipeline/learning_session.hpp"
+#include "stages/alphabet_learning.hpp"
+#include "stages/feature_extraction.hpp"
+#include "stages/reconstruction.hpp"
+
+namespace recur3d::pipeline {
+
+/// What a learn or encode run needs besides the config.
+struct RunOptions {
+    std::string input_path;              ///< recorded in the model file
+    bool show_progress = true;           ///< progress line on the terminal
+    const Alphabet* fixed_alphabet = nullptr;  ///< encode: model with this alphabet, learn nothing
+    RoundCallback on_round;              ///< after every learning round (checkpoints)
+    std::string output_path;             ///< model file to write at the end ("" = none)
+    CheckpointOptions checkpoints;       ///< checkpoint file, interval, state to resume from
+};
+
+/// What a run produces: the model file contents and R̂ (for the PLY).
+struct RunResult {
+    io::ModelFile file;
+    Reconstruction reconstruction;
+    FeatureCounts features;   ///< totals over all scans
+    std::size_t feature_count = 0;
+};
+
+/// The learner's settings from the config (δ from features.delta_m).
+LearnerSettings learner_settings(const PipelineConfig& config);
+
+/// The serial reference: load → features → learning → reduction → metrics, plain calls.
+/// Same output as run_graph, bit for bit.
+RunResult run_serial(const Dataset& data, const PipelineConfig& config, const RunOptions& options);
+
+/// The same as a oneTBB flow graph (pipeline/graph.cpp).
+RunResult run_graph(const Dataset& data, const PipelineConfig& config, const RunOptions& options);
+
+/// Stages shared by both drivers once features exist (kept in one place so the two cannot drift).
+namespace detail {
+/// The per-round progress line and log.
+RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
+                                std::size_t candidates);
+/// Instance reduction (if enabled) into result.file; logs the before/after counts.
+void reduce(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result);
+/// Metrics and the model file contents from a learner after learning and reduction.
+void finish(const AlphabetLearner& learner, const Dataset& data, const PipelineConfig& config,
+            const RunOptions& options, std::vector<RoundRecord> history, RunResult& result);
+/// Writes result.file to options.output_path if set (PATH.tmp, then rename).
+void write(const RunOptions& options, const RunResult& result);
+/// Adds a stage's wall time to the result's timings.
+void add_timing(RunResult& result, const std::string& stage, double seconds);
+/// Concatenates per-scan features in scan order.
+DatasetFeatures concatenate(std::vector<ScanFeatures> scans);
+}  // namespace detail
+
+}  // namespace recur3d::pipeline

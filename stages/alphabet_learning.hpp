@@ -1,0 +1,252 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "stages/data_cloud.hpp"
+#include "stages/likelihood.hpp"
+#include "stages/model.hpp"
+#include "stages/reconstruction.hpp"
+#include "stages/types.hpp"
+#include "stages/word_extraction.hpp"
+
+namespace recur3d {
+
+/// The learning loop (sec. III, DESIGN.md stage 10).
+struct LearningConfig {
+    /// Candidates evaluated (in parallel) per round; the best is accepted if it lowers the
+    /// criterion. 1 = exactly the paper; >= 1.
+    std::size_t candidates_per_round = 1;
+    std::size_t max_candidates = 500;  ///< stop after this many candidates (paper: 500); >= 1
+    std::size_t patience = 0;  ///< stop after this many non-improving candidates in a row; 0 = off
+
+    template <class V>
+    void visit(V& v) {
+        v("candidates_per_round", candidates_per_round);
+        v("max_candidates", max_candidates);
+        v("patience", patience);
+    }
+    void validate() const {
+        if (candidates_per_round < 1)
+            throw std::invalid_argument("candidates_per_round must be >= 1");
+        if (max_candidates < 1) throw std::invalid_argument("max_candidates must be >= 1");
+    }
+};
+
+/// Everything the learner needs besides data and features.
+struct LearnerSettings {
+    double delta_m = 0.10;        ///< word radius δ, metres (the features' δ); > 0
+    double epsilon_m = 0.0;       ///< ε-voxel size of R̂, metres; 0 = default_epsilon(δ, σ)
+    WordConfig words;             ///< word extraction
+    ModelConfig model;            ///< model construction
+    LikelihoodConfig likelihood;  ///< σ, floor and criterion
+};
+
+/// Holds the alphabet A, the model (best word per feature), the ε-voxel grid of R̂ with every
+/// contributing word point, the fixed-point weight sum Q_i of every data point and the sorted
+/// excesses u_i that give ln L for any M in O(log N). Evaluates A ∪ {c} incrementally: only
+/// features whose best word becomes c change instance, only the voxels their points fall in
+/// can change representative, only data points within window·σ_i of a changed representative
+/// change Q_i. Q is exact (integer), so incremental and full results agree bit for bit in Q and
+/// R̂ and to rounding (~1e-15 relative) in ln L.
+/// Keeps a reference to `features`: it must outlive the learner, unchanged.
+class AlphabetLearner {
+public:
+    /// Starts from the empty alphabet, or from `initial` (encoding with a known alphabet).
+    AlphabetLearner(const Dataset& data,
+                    const std::vector<Feature>& features,
+                    const LearnerSettings& settings,
+                    const Alphabet* initial = nullptr);
+
+    /// The criterion of the current state (the same formula evaluate() uses).
+    BicTerms current() const;
+
+    /// BIC terms of A ∪ {c} for each candidate feature c, slot i for candidate i; parallel over
+    /// candidates, state unchanged. Throws std::logic_error after instance removals.
+    std::vector<BicTerms> evaluate(std::span<const std::uint32_t> candidate_features) const;
+
+    /// The same for one candidate by full recomputation (assign_words, reconstruct,
+    /// neighbour_weights): the slow reference for tests and the benchmark.
+    BicTerms evaluate_from_scratch(std::uint32_t candidate_feature) const;
+
+    /// Adds the word of feature c to the alphabet and updates the state; returns current().
+    BicTerms accept(std::uint32_t candidate_feature);
+
+    /// Rebuilds assignment, R̂, Q and the excess table from scratch and returns the terms
+    /// computed by the independent full path (kd-tree weights, deterministic reduction).
+    BicTerms full_recompute();
+
+    /// What removing the instance of `feature` would give (state unchanged).
+    struct RemovalEffect {
+        double log_likelihood = 0.0;          ///< ln L after removal, M updated
+        double log_likelihood_fixed_m = 0.0;  ///< ln L after removal with M held at its value now
+        std::size_t reconstruction_size = 0;  ///< M after removal
+    };
+    /// Requires has_instance(feature).
+    RemovalEffect evaluate_removal(std::uint32_t feature) const;
+    /// Removes the instance of `feature` from the model (the alphabet stays); returns current().
+    BicTerms remove_instance(std::uint32_t feature);
+
+    /// Whether feature f currently has an instance.
+    bool has_instance(std::uint32_t feature) const { return instance_word_[feature] != kNoWord; }
+    /// Word of feature f's instance, kNoWord if none.
+    std::uint32_t instance_word(std::uint32_t feature) const { return instance_word_[feature]; }
+
+    /// The alphabet A.
+    const Alphabet& alphabet() const { return alphabet_; }
+    /// Features whose words were accepted, in order (replaying them rebuilds the state).
+    const std::vector<std::uint32_t>& accepted_features() const { return accepted_; }
+    /// The model: one instance per feature with an instance, in feature order.
+    Model model() const;
+    /// R̂ in ascending voxel-key order (equal to reconstruct(alphabet(), model(), epsilon_m())).
+    Reconstruction reconstruction() const;
+    /// The data set's points.
+    const DataCloud& cloud() const { return cloud_; }
+    /// σ_i of every data point (DataCloud order).
+    std::span<const double> sigmas() const { return sigmas_; }
+    /// Q_i of every data point (fixed point, 2^−40 units).
+    std::span<const std::int64_t> weights() const { return q_; }
+    /// ε used for R̂, metres.
+    double epsilon_m() const { return epsilon_; }
+    /// The features the learner was built on.
+    const std::vector<Feature>& features() const { return features_; }
+    /// Data points with some R̂ point within window·σ_i.
+    std::size_t covered_points() const;
+    /// Data points whose P(d_i|R̂) is above the floor.
+    std::size_t explained_points() const;
+
+private:
+    struct Change {
+        std::uint32_t feature;
+        std::uint32_t new_word;  // kNoWord = remove; alphabet size = the candidate
+    };
+    struct Entry {
+        std::uint64_t voxel;
+        std::uint64_t key;
+        Point3f position;
+        std::uint32_t word;
+        bool add;
+    };
+    struct Group {
+        std::size_t begin, mid, end;  // [begin, mid) removed keys, [mid, end) added keys
+        std::uint32_t slot;           // kNoWord if the voxel does not exist yet
+        bool has_rep;
+        std::uint64_t rep_key;
+        Point3f rep_position;
+        std::uint32_t rep_word;
+    };
+    struct Delta {
+        std::vector<Change> changes;
+        std::vector<Entry> entries;
+        std::vector<Group> groups;
+        std::vector<std::pair<std::uint32_t, std::int64_t>> dq;  // (data point, ΔQ ≠ 0)
+        std::int64_t delta_m = 0;
+        std::int64_t delta_instances = 0;
+    };
+    struct Voxel {
+        std::vector<std::uint64_t> keys;  // contributors, ascending; front() is the representative
+        Point3f rep = Point3f::Zero();
+        std::uint32_t word = kNoWord;
+    };
+
+    const Word& word_of(std::uint32_t id, const Word* candidate) const;
+    Delta compute_delta(std::vector<Change> changes, const Word* candidate) const;
+    double log_likelihood_at(std::size_t m,
+                             std::span<const std::pair<std::uint32_t, std::int64_t>> dq) const;
+    Word make_word(std::uint32_t feature) const;
+    std::vector<Change> candidate_changes(const Word& word, std::vector<double>* distances) const;
+    void apply(const Delta& delta);
+    void rebuild_excess_table();
+    void update_excess_table(std::span<const std::pair<std::uint32_t, std::int64_t>> dq,
+                             std::span<const std::int64_t> old_q);
+    void require_unreduced() const;
+
+    const std::vector<Feature>& features_;
+    LearnerSettings settings_;
+    DataCloud cloud_;
+    std::vector<double> sigmas_;
+    LikelihoodConstants constants_;
+    SigmaBands bands_;
+    double epsilon_ = 0.0;
+
+    Alphabet alphabet_;
+    std::vector<std::uint32_t> accepted_;
+    std::size_t word_points_ = 0;
+    std::vector<std::uint32_t> best_word_;
+    std::vector<double> best_d2_;
+    std::vector<std::uint32_t> instance_word_;
+    std::vector<std::uint8_t> removed_;
+    bool any_removed_ = false;
+    std::size_t instances_ = 0;
+
+    /// Open-addressing voxel key → slot map (std::unordered_map was a third of compute_delta).
+    class VoxelMap {
+    public:
+        std::uint32_t find(std::uint64_t key) const;
+        void insert(std::uint64_t key, std::uint32_t slot);
+        void clear();
+        template <class F>
+        void for_each(F&& f) const {
+            for (std::size_t i = 0; i < keys_.size(); ++i)
+                if (keys_[i] != kEmpty) f(keys_[i], slots_[i]);
+        }
+
+    private:
+        static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // voxel keys use 63 bits
+        std::vector<std::uint64_t> keys_;
+        std::vector<std::uint32_t> slots_;
+        std::size_t size_ = 0;
+    };
+    VoxelMap voxel_index_;
+    std::vector<Voxel> voxels_;
+    std::size_t occupied_ = 0;  // M = |R̂|
+
+    std::vector<std::int64_t> q_;
+    std::vector<double> sorted_u_;  // u_i = ln Q_i + c0 of the points with Q_i > 0, ascending
+    std::vector<double> suffix_;    // suffix_[j] = Σ_{l ≥ j} sorted_u_[l]
+};
+
+/// One row of the learning history (the BIC-evolution plot).
+struct RoundRecord {
+    std::size_t round = 0;                ///< 0 = the state before the first candidate
+    std::size_t candidates_done = 0;      ///< candidates evaluated so far
+    std::size_t alphabet_size = 0;        ///< |A| after the round
+    double bic = 0.0;                     ///< criterion after the round
+    double log_likelihood = 0.0;          ///< ln L after the round
+    std::size_t k = 0;                    ///< parameters after the round
+    std::size_t instances = 0;            ///< |M| after the round
+    std::size_t reconstruction_size = 0;  ///< |R̂| after the round
+    std::int64_t accepted_feature = -1;   ///< feature whose word was accepted, −1 = none
+    std::size_t failures_in_a_row = 0;    ///< non-improving candidates in a row after the round
+};
+
+/// Where a learning run stands (to resume after a checkpoint: replay accepted_features into a
+/// fresh learner, then pass the last record's counters here).
+struct LearningProgress {
+    std::size_t round = 0;              ///< rounds done; 0 = fresh (round 0 gets recorded)
+    std::size_t candidates_done = 0;    ///< candidates of the sequence already consumed
+    std::size_t failures_in_a_row = 0;  ///< for patience
+};
+
+/// Called after every round (and for round 0) with the record and the learner.
+using RoundCallback = std::function<void(const RoundRecord&, const AlphabetLearner&)>;
+
+/// Runs rounds over `candidate_sequence` (feature indices, drawn by the caller) from
+/// `progress.candidates_done` on: each round evaluates the next candidates_per_round candidates
+/// and accepts the one of lowest BIC (ties to the earlier) if it lowers the current BIC. Stops at
+/// max_candidates, at the end of the sequence, or when patience is reached (a round without
+/// acceptance adds its candidate count to the failures; an accepting round resets them to 0).
+/// Returns the records of this call.
+std::vector<RoundRecord> learn_alphabet(AlphabetLearner& learner,
+                                        std::span<const std::uint32_t> candidate_sequence,
+                                        const LearningConfig& config,
+                                        const RoundCallback& on_round = {},
+                                        const LearningProgress& progress = {});
+
+}  // namespace recur3d

@@ -1,0 +1,98 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "stages/feature_extraction.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "stages/knn.hpp"
+
+namespace recur3d {
+
+FeatureCounts DatasetFeatures::total() const {
+    FeatureCounts t;
+    for (const FeatureCounts& c : scans) {
+        t.points += c.points;
+        t.interest += c.interest;
+        t.uniform += c.uniform;
+        t.normal_delta += c.normal_delta;
+        t.normal_view += c.normal_view;
+        t.rejected_support += c.rejected_support;
+        t.interest_candidates += c.interest_candidates;
+    }
+    return t;
+}
+
+ScanFeatures extract_scan_features(const Scan& scan,
+                                   std::uint32_t scan_index,
+                                   const FeatureConfig& config) {
+    ScanFeatures out;
+    out.counts.points = scan.points.size();
+    if (scan.points.empty()) return out;
+    const double delta = config.delta_m;
+    const KdTree tree(scan.points);
+
+    InterestPoints interest;
+    if (config.interest.enabled) {
+        const RangeImage image(scan, config.range_image);
+        interest = detect_interest_points(scan, image, tree, delta, config.interest);
+    }
+    out.counts.interest_candidates = interest.candidates;
+    const std::vector<std::uint32_t> uniform =
+        poisson_disk_cover(scan.points, interest.points, config.cover.radius_factor * delta);
+
+    const std::size_t n_interest = interest.points.size();
+    const std::size_t n = n_interest + uniform.size();
+    std::vector<Feature> all(n);
+    // One radius query at δ per feature serves the normal (its δ/2 prefix), frame, descriptor
+    // and support; each slot is written by exactly one task.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 32),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          std::vector<Neighbor> hits;
+                          for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                              const std::uint32_t i =
+                                  k < n_interest ? interest.points[k] : uniform[k - n_interest];
+                              tree.radius_search(scan.points[i], static_cast<float>(delta), hits);
+                              all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
+                              all[k].kind =
+                                  k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;
+                              all[k].scan = scan_index;
+                          }
+                      });
+
+    out.features.reserve(n);
+    for (Feature& f : all) {
+        if (f.support < config.cover.min_support) {
+            ++out.counts.rejected_support;
+            continue;
+        }
+        if (f.kind == FeatureKind::kInterest)
+            ++out.counts.interest;
+        else
+            ++out.counts.uniform;
+        if (f.normal_source == NormalSource::kPcaDelta) ++out.counts.normal_delta;
+        if (f.normal_source == NormalSource::kViewDirection) ++out.counts.normal_view;
+        out.features.push_back(std::move(f));
+    }
+    return out;
+}
+
+DatasetFeatures extract_features(const Dataset& data, const FeatureConfig& config) {
+    std::vector<ScanFeatures> per_scan(data.scans.size());
+    tbb::parallel_for(std::size_t{0}, data.scans.size(), [&](std::size_t s) {
+        per_scan[s] = extract_scan_features(data.scans[s], static_cast<std::uint32_t>(s), config);
+    });
+    DatasetFeatures out;
+    std::size_t total = 0;
+    for (const ScanFeatures& s : per_scan) total += s.features.size();
+    out.features.reserve(total);
+    out.scan_begin.push_back(0);
+    for (ScanFeatures& s : per_scan) {
+        for (Feature& f : s.features) out.features.push_back(std::move(f));
+        out.scans.push_back(s.counts);
+        out.scan_begin.push_back(out.features.size());
+    }
+    return out;
+}
+
+}  // namespace recur3d

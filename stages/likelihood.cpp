@@ -1,0 +1,301 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "stages/likelihood.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <numbers>
+#include <stdexcept>
+
+namespace recur3d {
+namespace {
+
+constexpr std::size_t kReduceGrain =
+    2048;  // fixed grain: the reduction tree, hence the bits, never changes
+constexpr double kBandRatio = 1.5;  // σ_max/σ_min within one SigmaBands band
+
+// A kd-tree radius slightly above window·σ, so that float rounding inside the tree never drops
+// a pair that the exact double test in quantized_weight keeps.
+float search_radius(double radius_m) { return static_cast<float>(radius_m * (1.0 + 1e-5) + 1e-6); }
+
+template <class F>
+double deterministic_sum(std::size_t n, F&& term) {
+    return tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<std::size_t>(0, n, kReduceGrain), 0.0,
+        [&](const tbb::blocked_range<std::size_t>& r, double acc) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) acc += term(i);
+            return acc;
+        },
+        [](double a, double b) { return a + b; }, tbb::simple_partitioner());
+}
+
+double scan_alpha(const Scan& scan, const std::string& mode) {
+    const double h = scan.alpha_h_rad;
+    const double v = scan.alpha_v_rad;
+    if (h <= 0.0 && v <= 0.0) return 0.0;
+    if (h <= 0.0) return v;  // one axis unknown: the known one is the only spacing we have
+    if (v <= 0.0) return h;
+    if (mode == "finer") return std::min(h, v);
+    if (mode == "mean") return 0.5 * (h + v);
+    return std::max(h, v);
+}
+
+}  // namespace
+
+void LikelihoodConfig::validate() const {
+    if (!(lambda > 0.0 && std::isfinite(lambda))) throw std::invalid_argument("lambda must be > 0");
+    if (sigma_alpha != "coarser" && sigma_alpha != "finer" && sigma_alpha != "mean")
+        throw std::invalid_argument("sigma_alpha must be \"coarser\", \"finer\" or \"mean\"");
+    if (!(window_sigmas >= 1.0 && window_sigmas <= 10.0))
+        throw std::invalid_argument("window_sigmas must be in [1, 10]");
+    if (!std::isfinite(floor_shift_nats))
+        throw std::invalid_argument("floor_shift_nats must be finite");
+    if (criterion != "bic" && criterion != "mdl")
+        throw std::invalid_argument("criterion must be \"bic\" or \"mdl\"");
+}
+
+std::vector<double> compute_sigmas(const Dataset& data, const LikelihoodConfig& config) {
+    std::vector<double> sigmas;
+    sigmas.reserve(data.total_points());
+    for (std::size_t s = 0; s < data.scans.size(); ++s) {
+        const Scan& scan = data.scans[s];
+        const double alpha = scan_alpha(scan, config.sigma_alpha);
+        if (!(alpha > 0.0) && !scan.points.empty())
+            throw std::invalid_argument("scan " + std::to_string(s) + " (" + scan.name +
+                                        ") has unknown angular resolution (alpha = 0)");
+        const double factor = config.lambda * std::tan(0.5 * alpha);  // Eq. (13)
+        const Eigen::Vector3d origin = sensor_origin(scan);
+        for (std::size_t i = 0; i < scan.points.size(); ++i) {
+            const double range = (scan.points[i].cast<double>() - origin).norm();
+            const double sigma = factor * range;
+            if (!(sigma > 0.0 && std::isfinite(sigma)))
+                throw std::invalid_argument("scan " + std::to_string(s) + " (" + scan.name +
+                                            ") point " + std::to_string(i) +
+                                            ": sigma is not positive (zero range?)");
+            sigmas.push_back(sigma);
+        }
+    }
+    return sigmas;
+}
+
+// ln f_i = ln g(wσ_i; σ_i) − ln N + shift = −w²/2 − ln(√(2π)σ_i) − ln N + shift.
+// With S_i = Q_i·2^−40/(√(2π)σ_i), ln(S_i/(M f_i)) = ln Q_i − 40 ln 2 + w²/2 + ln N − shift − ln M,
+// so σ_i cancels and ln max(S_i/M, f_i) = ln f_i + max(ln Q_i + c0 − ln M, 0).
+LikelihoodConstants likelihood_constants(std::span<const double> sigmas,
+                                         const LikelihoodConfig& config) {
+    LikelihoodConstants c;
+    c.n = sigmas.size();
+    if (c.n == 0) return c;
+    const double w2 = config.window_sigmas * config.window_sigmas;
+    const double log_n = std::log(static_cast<double>(c.n));
+    const double per_point =
+        -0.5 * w2 - 0.5 * std::log(2.0 * std::numbers::pi) - log_n + config.floor_shift_nats;
+    c.floor_log_sum =
+        deterministic_sum(c.n, [&](std::size_t i) { return per_point - std::log(sigmas[i]); });
+    c.c0 = -kWeightFractionBits * std::numbers::ln2 + 0.5 * w2 + log_n - config.floor_shift_nats;
+    return c;
+}
+
+SigmaBands::SigmaBands(const PointCloud& points, std::span<const double> sigmas, double window)
+    : window_(window) {
+    if (points.empty()) return;
+    std::vector<double> sorted(sigmas.begin(), sigmas.end());
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<double> lower;  // lower σ bound of each band
+    for (double s : sorted)
+        if (lower.empty() || s > lower.back() * kBandRatio) lower.push_back(s);
+    for (std::size_t b = 0; b < lower.size(); ++b) bands_.push_back(std::make_unique<Band>());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const auto it = std::upper_bound(lower.begin(), lower.end(), sigmas[i]);
+        Band& band = *bands_[static_cast<std::size_t>(it - lower.begin()) - 1];
+        band.points.push_back(points[i]);
+        band.index.push_back(static_cast<std::uint32_t>(i));
+        band.sigma.push_back(sigmas[i]);
+        band.max_sigma = std::max(band.max_sigma, sigmas[i]);
+    }
+    for (auto& band : bands_) band->tree = std::make_unique<KdTree>(band->points);
+    // Coarse cells no smaller than the largest search radius, so the 27 cells around a query
+    // hold every point it can reach. More than 64 bands (a σ range of 1.5^64) share bit 63.
+    double max_sigma = 0.0;
+    for (const auto& band : bands_) max_sigma = std::max(max_sigma, band->max_sigma);
+    coarse_size_ = std::max(window_ * max_sigma * (1.0 + 1e-5) + 1e-6, 1e-3);
+    for (std::size_t b = 0; b < bands_.size(); ++b) {
+        const std::uint64_t bit = std::uint64_t{1} << std::min<std::size_t>(b, 63);
+        for (const Point3f& p : bands_[b]->points) {
+            const std::uint64_t c = coarse_cell(p);
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        const std::uint64_t n =
+                            c + static_cast<std::uint64_t>((dx * (std::int64_t{1} << 42)) +
+                                                           (dy * (std::int64_t{1} << 21)) + dz);
+                        band_mask_[n] |= bit;
+                    }
+        }
+    }
+}
+
+std::uint64_t SigmaBands::coarse_cell(const Point3f& p) const {
+    const auto axis = [&](float x) {
+        const double v = std::floor(static_cast<double>(x) / coarse_size_);
+        return static_cast<std::uint64_t>(std::clamp(v, -1048000.0, 1048000.0) + 1048576.0);
+    };
+    return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
+}
+
+void SigmaBands::gather(const Point3f& r,
+                        std::int64_t sign,
+                        std::vector<std::pair<std::uint32_t, std::int64_t>>& out) const {
+    const auto it = band_mask_.find(coarse_cell(r));
+    if (it == band_mask_.end()) return;
+    const std::uint64_t mask = it->second;
+    std::vector<Neighbor> hits;
+    for (std::size_t b = 0; b < bands_.size(); ++b) {
+        if (!(mask & (std::uint64_t{1} << std::min<std::size_t>(b, 63)))) continue;
+        const auto& band = bands_[b];
+        band->tree->radius_search(r, search_radius(window_ * band->max_sigma), hits);
+        for (const Neighbor& h : hits) {
+            const std::int64_t q =
+                quantized_weight(band->points[h.index], r, band->sigma[h.index], window_);
+            if (q != 0) out.emplace_back(band->index[h.index], sign * q);
+        }
+    }
+}
+
+void SigmaBands::gather_move(const Point3f* from,
+                             const Point3f* to,
+                             std::vector<std::pair<std::uint32_t, std::int64_t>>& out) const {
+    if (from == nullptr && to == nullptr) return;
+    if (from == nullptr || to == nullptr) {
+        gather(from != nullptr ? *from : *to, from != nullptr ? -1 : 1, out);
+        return;
+    }
+    // One search around `from` with the radius grown by the move covers every point within
+    // reach of `to` too (triangle inequality); the band masks of both ends are joined.
+    const double shift = (from->cast<double>() - to->cast<double>()).norm();
+    std::uint64_t mask = 0;
+    for (const Point3f* p : {from, to}) {
+        const auto it = band_mask_.find(coarse_cell(*p));
+        if (it != band_mask_.end()) mask |= it->second;
+    }
+    if (mask == 0) return;
+    std::vector<Neighbor> hits;
+    for (std::size_t b = 0; b < bands_.size(); ++b) {
+        if (!(mask & (std::uint64_t{1} << std::min<std::size_t>(b, 63)))) continue;
+        const auto& band = bands_[b];
+        band->tree->radius_search(*from, search_radius(window_ * band->max_sigma + shift), hits);
+        for (const Neighbor& h : hits) {
+            const Point3f& d = band->points[h.index];
+            const double s = band->sigma[h.index];
+            const std::int64_t w =
+                quantized_weight(d, *to, s, window_) - quantized_weight(d, *from, s, window_);
+            if (w != 0) out.emplace_back(band->index[h.index], w);
+        }
+    }
+}
+
+std::vector<std::int64_t> neighbour_weights(const PointCloud& data,
+                                            std::span<const double> sigmas,
+                                            const PointCloud& reconstruction,
+                                            double window) {
+    std::vector<std::int64_t> q(data.size(), 0);
+    if (reconstruction.empty() || data.empty()) return q;
+    const KdTree tree(reconstruction);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, data.size(), 256),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          std::vector<Neighbor> hits;
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                              tree.radius_search(data[i], search_radius(window * sigmas[i]), hits);
+                              std::int64_t sum = 0;
+                              for (const Neighbor& h : hits)
+                                  sum += quantized_weight(data[i], reconstruction[h.index],
+                                                          sigmas[i], window);
+                              q[i] = sum;
+                          }
+                      });
+    return q;
+}
+
+double log_likelihood_from_weights(std::span<const std::int64_t> weights,
+                                   std::size_t reconstruction_size,
+                                   const LikelihoodConstants& constants) {
+    if (reconstruction_size == 0) return constants.floor_log_sum;
+    const double log_m = std::log(static_cast<double>(reconstruction_size));
+    const double excess = deterministic_sum(weights.size(), [&](std::size_t i) {
+        return std::max(point_excess(weights[i], constants.c0) - log_m, 0.0);
+    });
+    return constants.floor_log_sum + excess;
+}
+
+std::size_t parameter_count(std::size_t word_points,
+                            std::size_t instances,
+                            const LikelihoodConfig& config) {
+    std::size_t k = 3 * word_points;                    // Eq. (5)
+    if (config.criterion == "mdl") k += 7 * instances;  // word id + 6DOF pose per instance
+    return k;
+}
+
+BicTerms make_bic_terms(double log_likelihood,
+                        std::size_t word_points,
+                        std::size_t instances,
+                        std::size_t reconstruction_size,
+                        std::size_t n,
+                        const LikelihoodConfig& config,
+                        std::int64_t candidate_index) {
+    BicTerms t;
+    t.log_likelihood = log_likelihood;
+    t.word_points = word_points;
+    t.instances = instances;
+    t.reconstruction_size = reconstruction_size;
+    t.k = parameter_count(word_points, instances, config);
+    t.bic = -2.0 * log_likelihood +
+            static_cast<double>(t.k) * std::log(static_cast<double>(n));  // Eq. (4)
+    if (!std::isfinite(t.bic))
+        throw std::runtime_error(
+            "BIC is not finite for " +
+            (candidate_index < 0 ? std::string("the current alphabet")
+                                 : "candidate " + std::to_string(candidate_index)) +
+            " (ln L = " + std::to_string(log_likelihood) + ", N = " + std::to_string(n) + ")");
+    return t;
+}
+
+BicTerms evaluate_bic(const PointCloud& data,
+                      std::span<const double> sigmas,
+                      const PointCloud& reconstruction,
+                      std::size_t word_points,
+                      std::size_t instances,
+                      const LikelihoodConfig& config) {
+    const auto constants = likelihood_constants(sigmas, config);
+    const auto q = neighbour_weights(data, sigmas, reconstruction, config.window_sigmas);
+    const double ll = log_likelihood_from_weights(q, reconstruction.size(), constants);
+    return make_bic_terms(ll, word_points, instances, reconstruction.size(), data.size(), config);
+}
+
+double brute_force_log_likelihood(const PointCloud& data,
+                                  std::span<const double> sigmas,
+                                  const PointCloud& reconstruction,
+                                  const LikelihoodConfig& config) {
+    const double w = config.window_sigmas;
+    const double n = static_cast<double>(data.size());
+    const double m = static_cast<double>(reconstruction.size());
+    double ll = 0.0;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+        const double s = sigmas[i];
+        const double norm = 1.0 / (std::sqrt(2.0 * std::numbers::pi) * s);
+        double sum = 0.0;
+        for (const Point3f& r : reconstruction) {
+            const double d2 = (data[i].cast<double>() - r.cast<double>()).squaredNorm();
+            if (d2 <= w * w * s * s) sum += norm * std::exp(-d2 / (2.0 * s * s));  // Eq. (12)
+        }
+        const double p = m > 0.0 ? sum / m : 0.0;  // Eq. (11)
+        const double floor = norm * std::exp(-0.5 * w * w) / n * std::exp(config.floor_shift_nats);
+        ll += std::log(std::max(p, floor));  // Eq. (7)
+    }
+    return ll;
+}
+
+}  // namespace recur3d

@@ -1,0 +1,51 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "stages/word_extraction.hpp"
+
+#include <algorithm>
+
+#include "stages/reconstruction.hpp"
+
+namespace recur3d {
+
+Word extract_word(const DataCloud& cloud,
+                  const std::vector<Feature>& features,
+                  std::uint32_t feature,
+                  double delta_m,
+                  double thin_epsilon_m) {
+    const Feature& f = features.at(feature);
+    Word w;
+    w.descriptor = f.descriptor;
+    w.source_scan = f.scan;
+    w.source_feature = feature;
+    const Eigen::Vector3d p = f.T_world_feature.translation();
+    const Point3f pf = p.cast<float>();
+    // The tree's float radius test is only a prefilter; the exact test is done in double.
+    auto hits = cloud.tree().radius_search(pf, static_cast<float>(delta_m * (1.0 + 1e-5) + 1e-6));
+    std::vector<std::uint32_t> inside;
+    inside.reserve(hits.size());
+    for (const Neighbor& h : hits)
+        if ((cloud.points()[h.index].cast<double>() - p).squaredNorm() < delta_m * delta_m)
+            inside.push_back(h.index);
+    std::sort(inside.begin(), inside.end());
+    const Eigen::Isometry3d T_feature_world = f.T_world_feature.inverse();
+    w.points.reserve(inside.size());
+    for (std::uint32_t i : inside) w.points.push_back(place(T_feature_world, cloud.points()[i]));
+    if (thin_epsilon_m > 0.0) {
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(w.points.size());
+        for (std::size_t i = 0; i < w.points.size(); ++i)
+            keys[i] = {voxel_key(w.points[i], thin_epsilon_m), static_cast<std::uint32_t>(i)};
+        std::sort(keys.begin(), keys.end());
+        std::vector<std::uint32_t> keep;
+        for (std::size_t e = 0; e < keys.size(); ++e)
+            if (e == 0 || keys[e].first != keys[e - 1].first) keep.push_back(keys[e].second);
+        std::sort(keep.begin(), keep.end());  // back to data-index order
+        PointCloud thinned;
+        thinned.reserve(keep.size());
+        for (std::uint32_t i : keep) thinned.push_back(w.points[i]);
+        w.points = std::move(thinned);
+    }
+    return w;
+}
+
+}  // namespace recur3d
