@@ -11,8 +11,14 @@
 #include <string>
 
 #include "io/hdf5_dataset.hpp"
+#include "io/ply.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/evaluation.hpp"
 #include "pipeline/inspect.hpp"
+#include "pipeline/paper.hpp"
+#include "pipeline/render_command.hpp"
+#include "pipeline/run.hpp"
+#include "stages/data_cloud.hpp"
 #include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
@@ -55,9 +61,53 @@ std::string preset_list() {
     return names;
 }
 
+// simulate → inspect → learn (flow graph) → reduce → evaluate → PLY + PNG → paper comparison.
+int run_demo(const DemoOptions& o, const GlobalOptions& global) {
+    const PipelineConfig config = o.config.resolve();
+    const std::filesystem::path dir(o.out_dir);
+    const std::string data_path = (dir / "corridor_person.h5").string();
+    simulate_and_write("corridor_person", config, data_path);
+    // Inspect what the file holds, not the in-memory copy: this also checks the file.
+    const Dataset data = io::read_dataset_h5(data_path);
+    std::cout << inspect_report(data, data_path) << std::flush;
+
+    RunOptions options;
+    options.input_path = data_path;
+    options.show_progress = !global.quiet;
+    options.output_path = (dir / "corridor_person_model.h5").string();
+    const RunResult result = run_graph(data, config, options);
+
+    const DataCloud cloud(data);
+    const auto sigmas = compute_sigmas(data, config.likelihood);
+    const PointCloud uncovered =
+        uncovered_points(cloud.points(), sigmas, result.reconstruction.points, 2.0);
+    const auto coloured = colour_reconstruction(
+        result.reconstruction,
+        most_frequent_word(result.file.model, result.file.alphabet.words.size()), &uncovered);
+    const std::string ply = (dir / "corridor_person_recon.ply").string();
+    io::write_ply(ply, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
+    const std::string png = (dir / "corridor_person_recon.png").string();
+    render_ply_to_png(ply, png, PictureOptions{});
+    spdlog::info("wrote {} and {}", ply, png);
+
+    Evaluation e;
+    e.metrics = result.file.metrics;
+    e.bic = BicTerms{};
+    e.bic.bic = result.file.bic;
+    e.bic.log_likelihood = result.file.log_likelihood;
+    e.bic.k = parameter_count(result.file.metrics.word_points, result.file.metrics.instances,
+                              config.likelihood);
+    std::cout << "\n" << metrics_text(result.file, e) << "\n"
+              << paper_comparison_table(result.file, kPaperSingleScene)
+              << "\nInliers/outliers at sigma cannot reach the paper's once the reconstruction is "
+                 "denser than the data (DESIGN.md, Metrics); compare the 2 sigma columns.\n"
+              << "Outputs in " << dir.string() << "/\n";
+    return 0;
+}
+
 }  // namespace
 
-void register_simulate_commands(CLI::App& app, const GlobalOptions& /*global*/, Action& action) {
+void register_simulate_commands(CLI::App& app, const GlobalOptions& global, Action& action) {
     auto sim_opts = std::make_shared<SimulateOptions>();
     CLI::App* sim = app.add_subcommand(
         "simulate", "ray-cast a built-in scene (tilting or 360° laser) into an HDF5 data set");
@@ -86,19 +136,13 @@ void register_simulate_commands(CLI::App& app, const GlobalOptions& /*global*/, 
 
     auto demo_opts = std::make_shared<DemoOptions>();
     CLI::App* demo = app.add_subcommand(
-        "demo", "simulate the corridor_person scene into DIR/corridor_person.h5 and inspect it");
+        "demo",
+        "the main job on a built-in default: simulate corridor_person, learn, reduce, evaluate, "
+        "write the coloured reconstruction and compare with the paper's Table I row");
     demo->add_option("--out,-o", demo_opts->out_dir, "output folder")->capture_default_str();
     demo_opts->config.add_to(*demo);
-    demo->callback([&action, demo_opts] {
-        action = [demo_opts] {
-            const PipelineConfig config = demo_opts->config.resolve();
-            const std::string path =
-                (std::filesystem::path(demo_opts->out_dir) / "corridor_person.h5").string();
-            simulate_and_write("corridor_person", config, path);
-            // Inspect what the file holds, not the in-memory copy: this also checks the file.
-            std::cout << inspect_report(io::read_dataset_h5(path), path) << std::flush;
-            return 0;
-        };
+    demo->callback([&action, &global, demo_opts] {
+        action = [demo_opts, &global] { return run_demo(*demo_opts, global); };
     });
 }
 
