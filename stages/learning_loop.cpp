@@ -62,4 +62,20 @@ RoundRecord LearningLoop::complete_round(AlphabetLearner& learner, std::span<con
     return record(learner, accepted);
 }
 
+std::vector<RoundRecord> learn_alphabet(AlphabetLearner& learner,
+                                        std::span<const std::uint32_t> candidate_sequence,
+                                        const LearningConfig& config,
+                                        const RoundCallback& on_round,
+                                        const LearningProgress& progress) {
+    std::vector<RoundRecord> history;
+    const auto keep = [&](const RoundRecord& r) {
+        history.push_back(r);
+        if (on_round) on_round(r, learner);
+    };
+    LearningLoop loop(candidate_sequence, config, progress);
+    if (progress.round == 0) keep(loop.record(learner, -1));
+    while (!loop.finished()) keep(loop.complete_round(learner, learner.evaluate(loop.next_batch())));
+    return history;
+}
+
 }  // namespace recur3d
