@@ -240,8 +240,9 @@ TEST(FeatureExtraction, DegenerateInputsGiveClearCounts) {
     ASSERT_GT(pf.features.size(), 10u);
     for (const Feature& ft : pf.features) {
         ASSERT_TRUE(all_finite(ft));
-        if (ft.normal_source != NormalSource::kViewDirection)
+        if (ft.normal_source != NormalSource::kViewDirection) {
             EXPECT_GT(ft.T_world_feature.linear()(2, 2), 0.999);
+        }
     }
 
     // Isolated points, 1 m apart: each is its own feature, normal from the view direction.
