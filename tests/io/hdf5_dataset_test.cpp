@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -150,12 +152,19 @@ TEST_F(Hdf5DatasetTest, SchemaAsDocumented) {
     EXPECT_EQ(pose.values[15], 1.0);
 }
 
+// "s" + std::to_string(i) trips GCC 12's false -Wrestrict (GCC bug 105329) under -Werror.
+std::string scan_name(int i) {
+    std::ostringstream o;
+    o << 's' << i;
+    return o.str();
+}
+
 TEST_F(Hdf5DatasetTest, ManyScansKeepOrder) {
     Dataset data;
     data.name = "many";
     for (int i = 0; i < 12; ++i) {
         Scan s;
-        s.name = "s" + std::to_string(i);
+        s.name = scan_name(i);
         s.points = {Point3f(static_cast<float>(i), 0, 0)};
         data.scans.push_back(s);
     }
@@ -163,7 +172,7 @@ TEST_F(Hdf5DatasetTest, ManyScansKeepOrder) {
     const Dataset back = read_dataset_h5(file("m.h5"));
     ASSERT_EQ(back.scans.size(), 12u);
     for (int i = 0; i < 12; ++i)
-        EXPECT_EQ(back.scans[static_cast<std::size_t>(i)].name, "s" + std::to_string(i));
+        EXPECT_EQ(back.scans[static_cast<std::size_t>(i)].name, scan_name(i));
 }
 
 TEST_F(Hdf5DatasetTest, WrongFormatNameOrVersionGiveExactErrors) {
