@@ -43,6 +43,57 @@ CoverageAt read_coverage(const H5File& f, const std::string& group) {
     return c;
 }
 
+/// The scalar fields of Metrics and ReductionReport, listed once for the writer and the reader.
+template <class F>
+void metric_fields(Metrics& x, F&& f) {
+    f("alphabet_size", x.alphabet_size);
+    f("instances", x.instances);
+    f("word_points", x.word_points);
+    f("data_points", x.data_points);
+    f("sparse_data_points", x.sparse_data_points);
+    f("reconstruction_points", x.reconstruction_points);
+    f("model_bytes", x.model_bytes);
+    f("original_bytes", x.original_bytes);
+    f("compression_rate", x.compression_rate);
+    f("model_gzip_bytes", x.model_gzip_bytes);
+    f("original_gzip_bytes", x.original_gzip_bytes);
+    f("gzip_rate", x.gzip_rate);
+    f("ceiling_inlier_rate", x.ceiling_inlier_rate);
+    f("ceiling_inlier_rate_2sigma", x.ceiling_inlier_rate_2sigma);
+}
+
+template <class F>
+void reduction_fields(ReductionReport& r, F&& f) {
+    f("evaluated", r.evaluated);
+    f("removed", r.removed);
+    f("instances_before", r.instances_before);
+    f("instances_after", r.instances_after);
+    f("reconstruction_before", r.reconstruction_before);
+    f("reconstruction_after", r.reconstruction_after);
+    f("covered_before", r.covered_before);
+    f("covered_after", r.covered_after);
+    f("explained_before", r.explained_before);
+    f("explained_after", r.explained_after);
+    f("log_likelihood_before", r.log_likelihood_before);
+    f("log_likelihood_after", r.log_likelihood_after);
+    f("bic_before", r.bic_before);
+    f("bic_after", r.bic_after);
+}
+
+struct AttrWriter {
+    H5File& f;
+    const char* group;
+    void operator()(const char* name, double v) const { f.write_attr_double(group, name, v); }
+    void operator()(const char* name, std::uint64_t v) const { f.write_attr_uint64(group, name, v); }
+};
+
+struct AttrReader {
+    const H5File& f;
+    const char* group;
+    void operator()(const char* name, double& v) const { v = f.read_attr_double(group, name); }
+    void operator()(const char* name, std::uint64_t& v) const { v = f.read_attr_uint64(group, name); }
+};
+
 void write_alphabet(H5File& f, const Alphabet& a) {
     f.create_group("alphabet");
     f.write_attr_double("alphabet", "delta_m", a.delta_m);
@@ -193,42 +244,16 @@ void write_model_file(const std::string& path, const ModelFile& m) {
     f.write_1d("history/accepted_features", m.accepted_features);
 
     if (m.has_metrics) {
-        const Metrics& x = m.metrics;
         f.create_group("metrics");
-        f.write_attr_uint64("metrics", "alphabet_size", x.alphabet_size);
-        f.write_attr_uint64("metrics", "instances", x.instances);
-        f.write_attr_uint64("metrics", "word_points", x.word_points);
-        f.write_attr_uint64("metrics", "data_points", x.data_points);
-        f.write_attr_uint64("metrics", "sparse_data_points", x.sparse_data_points);
-        f.write_attr_uint64("metrics", "reconstruction_points", x.reconstruction_points);
-        f.write_attr_uint64("metrics", "model_bytes", x.model_bytes);
-        f.write_attr_uint64("metrics", "original_bytes", x.original_bytes);
-        f.write_attr_double("metrics", "compression_rate", x.compression_rate);
-        f.write_attr_uint64("metrics", "model_gzip_bytes", x.model_gzip_bytes);
-        f.write_attr_uint64("metrics", "original_gzip_bytes", x.original_gzip_bytes);
-        f.write_attr_double("metrics", "gzip_rate", x.gzip_rate);
-        f.write_attr_double("metrics", "ceiling_inlier_rate", x.ceiling_inlier_rate);
-        f.write_attr_double("metrics", "ceiling_inlier_rate_2sigma", x.ceiling_inlier_rate_2sigma);
+        Metrics x = m.metrics;
+        metric_fields(x, AttrWriter{f, "metrics"});
         write_coverage(f, "metrics/at_sigma", x.at_sigma);
         write_coverage(f, "metrics/at_2sigma", x.at_2sigma);
     }
     if (m.has_reduction) {
-        const ReductionReport& r = m.reduction;
         f.create_group("reduction");
-        f.write_attr_uint64("reduction", "evaluated", r.evaluated);
-        f.write_attr_uint64("reduction", "removed", r.removed);
-        f.write_attr_uint64("reduction", "instances_before", r.instances_before);
-        f.write_attr_uint64("reduction", "instances_after", r.instances_after);
-        f.write_attr_uint64("reduction", "reconstruction_before", r.reconstruction_before);
-        f.write_attr_uint64("reduction", "reconstruction_after", r.reconstruction_after);
-        f.write_attr_uint64("reduction", "covered_before", r.covered_before);
-        f.write_attr_uint64("reduction", "covered_after", r.covered_after);
-        f.write_attr_uint64("reduction", "explained_before", r.explained_before);
-        f.write_attr_uint64("reduction", "explained_after", r.explained_after);
-        f.write_attr_double("reduction", "log_likelihood_before", r.log_likelihood_before);
-        f.write_attr_double("reduction", "log_likelihood_after", r.log_likelihood_after);
-        f.write_attr_double("reduction", "bic_before", r.bic_before);
-        f.write_attr_double("reduction", "bic_after", r.bic_after);
+        ReductionReport r = m.reduction;
+        reduction_fields(r, AttrWriter{f, "reduction"});
     }
     f.create_group("timings");
     f.write_attr_string("timings", "units", "seconds of wall time per stage");
@@ -275,42 +300,12 @@ ModelFile read_model_file(const std::string& path) {
 
     m.has_metrics = f.has("metrics");
     if (m.has_metrics) {
-        Metrics& x = m.metrics;
-        x.alphabet_size = f.read_attr_uint64("metrics", "alphabet_size");
-        x.instances = f.read_attr_uint64("metrics", "instances");
-        x.word_points = f.read_attr_uint64("metrics", "word_points");
-        x.data_points = f.read_attr_uint64("metrics", "data_points");
-        x.sparse_data_points = f.read_attr_uint64("metrics", "sparse_data_points");
-        x.reconstruction_points = f.read_attr_uint64("metrics", "reconstruction_points");
-        x.model_bytes = f.read_attr_uint64("metrics", "model_bytes");
-        x.original_bytes = f.read_attr_uint64("metrics", "original_bytes");
-        x.compression_rate = f.read_attr_double("metrics", "compression_rate");
-        x.model_gzip_bytes = f.read_attr_uint64("metrics", "model_gzip_bytes");
-        x.original_gzip_bytes = f.read_attr_uint64("metrics", "original_gzip_bytes");
-        x.gzip_rate = f.read_attr_double("metrics", "gzip_rate");
-        x.ceiling_inlier_rate = f.read_attr_double("metrics", "ceiling_inlier_rate");
-        x.ceiling_inlier_rate_2sigma = f.read_attr_double("metrics", "ceiling_inlier_rate_2sigma");
-        x.at_sigma = read_coverage(f, "metrics/at_sigma");
-        x.at_2sigma = read_coverage(f, "metrics/at_2sigma");
+        metric_fields(m.metrics, AttrReader{f, "metrics"});
+        m.metrics.at_sigma = read_coverage(f, "metrics/at_sigma");
+        m.metrics.at_2sigma = read_coverage(f, "metrics/at_2sigma");
     }
     m.has_reduction = f.has("reduction");
-    if (m.has_reduction) {
-        ReductionReport& r = m.reduction;
-        r.evaluated = f.read_attr_uint64("reduction", "evaluated");
-        r.removed = f.read_attr_uint64("reduction", "removed");
-        r.instances_before = f.read_attr_uint64("reduction", "instances_before");
-        r.instances_after = f.read_attr_uint64("reduction", "instances_after");
-        r.reconstruction_before = f.read_attr_uint64("reduction", "reconstruction_before");
-        r.reconstruction_after = f.read_attr_uint64("reduction", "reconstruction_after");
-        r.covered_before = f.read_attr_uint64("reduction", "covered_before");
-        r.covered_after = f.read_attr_uint64("reduction", "covered_after");
-        r.explained_before = f.read_attr_uint64("reduction", "explained_before");
-        r.explained_after = f.read_attr_uint64("reduction", "explained_after");
-        r.log_likelihood_before = f.read_attr_double("reduction", "log_likelihood_before");
-        r.log_likelihood_after = f.read_attr_double("reduction", "log_likelihood_after");
-        r.bic_before = f.read_attr_double("reduction", "bic_before");
-        r.bic_after = f.read_attr_double("reduction", "bic_after");
-    }
+    if (m.has_reduction) reduction_fields(m.reduction, AttrReader{f, "reduction"});
     const std::string order = f.read_attr_string("timings", "order");
     std::size_t start = 0;
     while (start < order.size()) {
