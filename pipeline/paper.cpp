@@ -16,7 +16,7 @@ std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& pa
     char buf[2048];
     std::snprintf(
         buf, sizeof buf,
-        "| | |A| | delta | |M| | compression | gzip | inliers (sigma) | outliers (sigma) | "
+        "| | \\|A\\| | delta | \\|M\\| | compression | gzip | inliers (sigma) | outliers (sigma) | "
         "inliers (2 sigma) | outliers (2 sigma) | runtime |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n"
         "| paper: %s | %d | %.2f m | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | | | %s |\n"

@@ -87,7 +87,11 @@ int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     const std::string ply = (dir / "corridor_person_recon.ply").string();
     io::write_ply(ply, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
     const std::string png = (dir / "corridor_person_recon.png").string();
-    render_ply_to_png(ply, png, PictureOptions{});
+    // Cut the ceiling (at 2.7 m in this building) so the picture shows the corridor's inside.
+    PictureOptions picture;
+    picture.min_z_m = -1.0;
+    picture.max_z_m = 2.2;
+    render_ply_to_png(ply, png, picture);
     spdlog::info("wrote {} and {}", ply, png);
 
     Evaluation e;
