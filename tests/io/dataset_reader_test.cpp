@@ -13,31 +13,17 @@
 #include "io/pcd.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
+#include "tests/support/io_fixtures.hpp"
 
 namespace recur3d::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test::error_of;
+using test::keep_all;
+using test::write_bytes;
 
-fs::path temp_dir() {
-    const fs::path d =
-        fs::temp_directory_path() /
-        ("recur3d_dataset_reader_test_" +
-         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const std::runtime_error& e) {
-        return e.what();
-    }
-    return "";
-}
+fs::path temp_dir() { return test::fresh_temp_dir("recur3d_dataset_reader_test_"); }
 
 constexpr double kPi = 3.14159265358979323846;
 

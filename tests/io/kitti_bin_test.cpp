@@ -9,37 +9,17 @@
 #include <fstream>
 #include <limits>
 
+#include "tests/support/io_fixtures.hpp"
+
 namespace recur3d::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test::error_of;
+using test::keep_all;
+using test::write_bytes;
 
-fs::path temp_dir() {
-    const fs::path d =
-        fs::temp_directory_path() /
-        ("recur3d_kitti_test_" +
-         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::create_directories(d);
-    return d;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const std::runtime_error& e) {
-        return e.what();
-    }
-    return "";
-}
-
-InputConfig keep_all() {
-    InputConfig c;
-    c.drop_duplicates = false;
-    c.alpha_h_deg = 1.0;
-    c.alpha_v_deg = 1.0;
-    return c;
-}
+fs::path temp_dir() { return test::fresh_temp_dir("recur3d_kitti_test_"); }
 
 TEST(KittiBin, RoundTripBitExactAndLayout) {
     const fs::path dir = temp_dir();

@@ -9,35 +9,20 @@
 #include <fstream>
 
 #include "io/dataset_reader.hpp"
+#include "tests/support/io_fixtures.hpp"
 
 namespace recur3d::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test::error_of;
+using test::keep_all;
+using test::write_bytes;
 
 fs::path temp_dir() {
-    const fs::path d =
-        fs::temp_directory_path() /
-        ("recur3d_manifest_test_" +
-         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(d);
+    const fs::path d = test::fresh_temp_dir("recur3d_manifest_test_");
     fs::create_directories(d / "sub");
     return d;
-}
-
-void write_bytes(const fs::path& p, const std::string& bytes) {
-    std::ofstream out(p, std::ios::binary);
-    out << bytes;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const std::runtime_error& e) {
-        return e.what();
-    }
-    return "";
 }
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;

@@ -10,36 +10,19 @@
 #include <fstream>
 #include <limits>
 
+#include "tests/support/io_fixtures.hpp"
+
 namespace recur3d::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test::error_of;
+using test::keep_all;
+using test::write_bytes;
 
-fs::path temp_dir() {
-    const fs::path d =
-        fs::temp_directory_path() /
-        ("recur3d_pcd_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(d);
-    return d;
-}
-
-void write_bytes(const fs::path& p, const std::string& bytes) {
-    std::ofstream out(p, std::ios::binary);
-    out << bytes;
-}
+fs::path temp_dir() { return test::fresh_temp_dir("recur3d_pcd_test_"); }
 
 // The exact message of the std::runtime_error that f throws ("" if none).
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const std::runtime_error& e) {
-        return e.what();
-    }
-    return "";
-}
-
 Scan sample_scan() {
     Scan s;
     s.points = {{1.0F, 2.0F, 3.0F},
@@ -50,14 +33,6 @@ Scan sample_scan() {
     s.T_world_sensor.linear() =
         Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     return s;
-}
-
-InputConfig keep_all() {
-    InputConfig c;
-    c.drop_duplicates = false;
-    c.alpha_h_deg = 1.0;  // no estimation needed on 4 points
-    c.alpha_v_deg = 1.0;
-    return c;
 }
 
 std::string header(const std::string& fields,

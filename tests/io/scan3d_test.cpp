@@ -7,43 +7,17 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/support/io_fixtures.hpp"
+
 namespace recur3d::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test::error_of;
+using test::keep_all;
+using test::write_bytes;
 
-fs::path temp_dir() {
-    const fs::path d =
-        fs::temp_directory_path() /
-        ("recur3d_scan3d_test_" +
-         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-void write_bytes(const fs::path& p, const std::string& bytes) {
-    std::ofstream out(p, std::ios::binary);
-    out << bytes;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const std::runtime_error& e) {
-        return e.what();
-    }
-    return "";
-}
-
-InputConfig keep_all() {
-    InputConfig c;
-    c.drop_duplicates = false;
-    c.alpha_h_deg = 0.5;
-    c.alpha_v_deg = 0.5;
-    return c;
-}
+fs::path temp_dir() { return test::fresh_temp_dir("recur3d_scan3d_test_"); }
 
 void expect_near(const Point3f& a, const Eigen::Vector3d& b) {
     EXPECT_NEAR((a.cast<double>() - b).norm(), 0.0, 1e-6)
@@ -66,7 +40,7 @@ TEST(Scan3d, PoseFileHandWorked) {
     const fs::path dir = temp_dir();
     write_bytes(dir / "scan001.3d", "2 x 1\n100 0 0 17.5\n0 50 0 3 4\n\n");
     write_bytes(dir / "scan001.pose", "10 20 30\n0 90 0\n");
-    const Scan s = read_scan3d((dir / "scan001.3d").string(), keep_all());
+    const Scan s = read_scan3d((dir / "scan001.3d").string(), keep_all(0.5));
     EXPECT_EQ(s.name, "scan001");
     EXPECT_EQ(s.raw_points, 2u);
     expect_hand_worked(s);
@@ -80,7 +54,7 @@ TEST(Scan3d, FramesLastLineColumnMajor) {
     write_bytes(dir / "scan001.frames",
                 "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 2\n"
                 "0 0 -1 0 0 1 0 0 1 0 0 0 10 20 30 1 2\n");
-    InputConfig c = keep_all();
+    InputConfig c = keep_all(0.5);
     c.pose = "frames";
     expect_hand_worked(read_scan3d((dir / "scan001.3d").string(), c));
     fs::remove_all(dir);
@@ -90,7 +64,7 @@ TEST(Scan3d, MissingPoseIsIdentityAndGatesApply) {
     const fs::path dir = temp_dir();
     // 10 cm (self-hit), 100 cm, 3276 cm (no return): gates 48 cm ≤ r < 3270 cm keep one.
     write_bytes(dir / "scan000.3d", "0 0 10\n0 0 100\n0 0 3276\n");
-    InputConfig c = keep_all();
+    InputConfig c = keep_all(0.5);
     c.min_range_m = 0.48;
     c.max_range_m = 32.7;
     const Scan s = read_scan3d((dir / "scan000.3d").string(), c);
@@ -111,7 +85,7 @@ TEST(Scan3d, WriteReadRoundTrip) {
     s.T_world_sensor.translation() = Eigen::Vector3d(1.5, -2.0, 0.3);
     const std::string path = (dir / "scan007.3d").string();
     write_scan3d(path, s);
-    const Scan r = read_scan3d(path, keep_all());
+    const Scan r = read_scan3d(path, keep_all(0.5));
     ASSERT_EQ(r.points.size(), 2u);
     for (std::size_t i = 0; i < 2; ++i) expect_near(r.points[i], s.points[i].cast<double>());
     EXPECT_TRUE(r.T_world_sensor.isApprox(s.T_world_sensor, 1e-12));
@@ -124,7 +98,7 @@ TEST(Scan3d, MalformedFilesGiveExactErrors) {
     const std::string pose = (dir / "scan000.pose").string();
     auto err = [&](const std::string& bytes) {
         write_bytes(p, bytes);
-        return error_of([&] { read_scan3d(p, keep_all()); });
+        return error_of([&] { read_scan3d(p, keep_all(0.5)); });
     };
     EXPECT_EQ(err(""), p + ": empty file, expected lines of 'x y z'");
     EXPECT_EQ(err("\n\n"), p + ": expected lines of 'x y z', found no points");
