@@ -6,7 +6,8 @@ add_library(recur3d_pipeline STATIC ${RECUR3D_PIPELINE_SOURCES})
 target_link_libraries(recur3d_pipeline
     PUBLIC recur3d_io recur3d_stages spdlog::spdlog CLI11::CLI11
     PRIVATE yaml-cpp ZLIB::ZLIB)
-target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}")
+target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}"
+    RECUR3D_BUILT_FROM="${PROJECT_SOURCE_DIR}")
 recur3d_set_target_properties(recur3d_pipeline)
 
 add_executable(recur3d main.cpp)

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     register_model_commands(app, global, action);
     register_render_commands(app, global, action);
     register_features_commands(app, global, action);
+    register_reproduce_command(app, global, action);
 
     try {
         app.parse(argc, argv);

@@ -8,6 +8,13 @@
 
 namespace recur3d::pipeline {
 
+const PaperRow* paper_row(std::string_view key) {
+    if (key == "single_scene") return &kPaperSingleScene;
+    if (key == "corridor") return &kPaperCorridor;
+    if (key == "outdoor") return &kPaperOutdoor;
+    return nullptr;
+}
+
 std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& paper) {
     const Metrics& m = ours.metrics;
     double runtime = 0.0;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "io/model_file.hpp"
 
@@ -27,6 +28,18 @@ inline constexpr PaperRow kPaperCorridor{"corridor, 31 scans", 114, 0.10, 123930
                                          0.155, 0.198, 0.981, 0.104, "66 min"};
 inline constexpr PaperRow kPaperOutdoor{"360° outdoor", 410, 0.25, 115995,
                                         0.206, 0.202, 0.872, 0.082, "12.5 h"};
+
+/// The paper's scene rebuilding (IV-B): the second corridor scene encoded with the first's
+/// alphabet.
+struct PaperRebuild {
+    int instances;
+    double inliers;   ///< fraction, at σ
+    double outliers;  ///< fraction, at σ
+};
+inline constexpr PaperRebuild kPaperRebuild{5263, 0.89, 0.15};
+
+/// The Table I row named "single_scene", "corridor" or "outdoor"; nullptr for any other name.
+const PaperRow* paper_row(std::string_view key);
 
 /// A Markdown table: our run's metrics beside the paper's row (inliers/outliers at σ and 2σ).
 std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& paper);

@@ -1,0 +1,406 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/reproduce.hpp"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
+#include <tbb/task_arena.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/reader_util.hpp"
+#include "pipeline/cli.hpp"
+#include "pipeline/paper.hpp"
+#include "pipeline/paths.hpp"
+#include "pipeline/progress.hpp"
+
+namespace recur3d::pipeline {
+namespace {
+
+[[noreturn]] void plan_error(const std::filesystem::path& path, const std::string& where,
+                             const std::string& problem) {
+    throw std::runtime_error(path.string() + ": " + where + ": " + problem);
+}
+
+void check_keys(const YAML::Node& node, const std::set<std::string>& allowed,
+                const std::filesystem::path& path, const std::string& where) {
+    if (!node.IsMap()) plan_error(path, where, "expected a mapping");
+    for (const auto& kv : node) {
+        const auto key = kv.first.as<std::string>();
+        if (!allowed.contains(key)) plan_error(path, where, "unknown key '" + key + "'");
+    }
+}
+
+QuickSettings parse_quick(const YAML::Node& node, const std::filesystem::path& path,
+                          const std::string& where) {
+    QuickSettings q;
+    if (!node) return q;
+    check_keys(node, {"set", "max_scans"}, path, where);
+    if (node["set"]) q.overrides = node["set"].as<std::vector<std::string>>();
+    if (node["max_scans"]) q.max_scans = node["max_scans"].as<std::size_t>();
+    return q;
+}
+
+// The input as ExperimentInput::source: presets as they are, real:REL under the real-data
+// folder, other paths relative to the plan's folder.
+std::string resolve_input(const std::string& input, const std::filesystem::path& plan_dir,
+                          const std::filesystem::path& real_data) {
+    if (input.starts_with("preset:")) return input;
+    if (input.starts_with("real:")) return (real_data / input.substr(5)).string();
+    const std::filesystem::path p(input);
+    return p.is_absolute() ? input : (plan_dir / p).string();
+}
+
+std::string percent(double fraction) { return fmt::format("{:.1f} %", 100.0 * fraction); }
+
+std::string thousands(std::size_t n) {
+    const std::string digits = std::to_string(n);
+    std::string s;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+        s += digits[i];
+    }
+    return s;
+}
+
+std::string config_label(const PlanEntry& e, bool quick, const QuickSettings& global_quick) {
+    std::string s = e.config.empty() ? "defaults" : std::filesystem::path(e.config).filename().string();
+    for (const auto& o : e.overrides) s += " " + o;
+    if (quick) {
+        for (const auto& o : global_quick.overrides) s += " " + o;
+        for (const auto& o : e.quick.overrides) s += " " + o;
+    }
+    if (!e.alphabet_from.empty()) s += " (alphabet of " + e.alphabet_from + ")";
+    return s;
+}
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
+std::string md_cell(const std::string& text) {
+    std::string s;
+    for (const char c : text) {
+        if (c == '|') s += '\\';
+        s += c;
+    }
+    return s;
+}
+
+struct RunInfo {
+    std::string when, machine, commit, plan;
+    int threads = 0;
+    bool quick = false;
+    double wall_s = 0.0;
+    std::string quick_settings;
+};
+
+std::string header(const std::string& title, const RunInfo& info) {
+    std::ostringstream o;
+    o << "# " << title << (info.quick ? " (QUICK run: reduced budgets, not the paper's)" : "")
+      << "\n\n"
+      << "- made by `recur3d reproduce" << (info.quick ? " --quick" : "") << "` on " << info.when
+      << "\n- machine: " << info.machine << "; threads: " << info.threads
+      << "\n- commit: " << info.commit << "; plan: " << info.plan
+      << "\n- wall time of the experiments run now: " << Progress::format_duration(info.wall_s)
+      << "\n";
+    if (info.quick) o << "- quick settings: " << info.quick_settings << "\n";
+    o << "\n";
+    return o.str();
+}
+
+void write_table1(const std::filesystem::path& out, const std::vector<ReproduceRow>& rows,
+                  const RunInfo& info, const QuickSettings& global_quick) {
+    std::ostringstream md;
+    md << header("Table I reproduced", info)
+       << "Inliers and outliers at sigma are the paper's definition; at 2 sigma (one beam "
+          "spacing) they are what a reconstruction denser than the data can reach (DESIGN.md, "
+          "Metrics). The paper's row is under ours where the paper has one.\n\n"
+       << "| experiment | data | \\|A\\| | delta | \\|M\\| | compression | gzip | inliers "
+          "(sigma) | outliers (sigma) | inliers (2 sigma) | outliers (2 sigma) | runtime | config "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::ostringstream csv;
+    csv << "name,section,status,input,points,command,alphabet_size,delta_m,instances,"
+           "compression_rate,gzip_rate,inliers,outliers,inliers_2sigma,outliers_2sigma,bic,"
+           "runtime_s,quick,config,paper_data_set,paper_alphabet_size,paper_delta_m,"
+           "paper_instances,paper_compression_rate,paper_gzip_rate,paper_inliers,paper_outliers,"
+           "paper_runtime\n";
+    for (const ReproduceRow& r : rows) {
+        const PlanEntry& e = r.entry;
+        const std::string cfg = config_label(e, info.quick, global_quick);
+        const PaperRow* paper = paper_row(e.paper);
+        if (r.skipped) {
+            md << "| " << e.name << " | " << md_cell(e.input) << " | skipped: " << md_cell(r.note)
+               << " | | | | | | | | | | |\n";
+            csv << csv_field(e.name) << "," << csv_field(e.section) << ",skipped,"
+                << csv_field(e.input) << ",,,,,,,,,,,,,," << (info.quick ? 1 : 0) << ","
+                << csv_field(cfg) << ",,,,,,,,,\n";
+            continue;
+        }
+        const io::ModelFile& f = r.result.file;
+        const Metrics& m = f.metrics;
+        const double runtime = model_runtime_s(f);
+        md << "| " << e.name << " | " << md_cell(e.input) << " (" << thousands(m.data_points)
+           << " pts) | " << m.alphabet_size << " | " << fmt::format("{:.2f} m", f.alphabet.delta_m)
+           << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
+           << percent(m.gzip_rate) << " | " << percent(m.at_sigma.inlier_rate) << " | "
+           << percent(m.at_sigma.outlier_rate) << " | " << percent(m.at_2sigma.inlier_rate)
+           << " | " << percent(m.at_2sigma.outlier_rate) << " | "
+           << Progress::format_duration(runtime) << (r.result.reused ? " (earlier run)" : "")
+           << " | " << md_cell(cfg) << " |\n";
+        if (paper != nullptr)
+            md << "| *paper: " << paper->data_set << "* | | " << paper->alphabet_size << " | "
+               << fmt::format("{:.2f} m", paper->delta_m) << " | "
+               << thousands(static_cast<std::size_t>(paper->instances)) << " | "
+               << percent(paper->compression_rate) << " | " << percent(paper->gzip_rate) << " | "
+               << percent(paper->inliers) << " | " << percent(paper->outliers) << " | | | "
+               << paper->runtime << " | |\n";
+        // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
+        csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                           csv_field(e.name), csv_field(e.section),
+                           r.result.reused ? "reused" : "done", csv_field(e.input), m.data_points,
+                           f.command, m.alphabet_size, f.alphabet.delta_m, m.instances,
+                           m.compression_rate, m.gzip_rate, m.at_sigma.inlier_rate,
+                           m.at_sigma.outlier_rate, m.at_2sigma.inlier_rate,
+                           m.at_2sigma.outlier_rate, f.bic, runtime, info.quick ? 1 : 0,
+                           csv_field(cfg));
+        if (paper != nullptr)
+            csv << fmt::format(",{},{},{},{},{},{},{},{},{}", csv_field(paper->data_set),
+                               paper->alphabet_size, paper->delta_m, paper->instances,
+                               paper->compression_rate, paper->gzip_rate, paper->inliers,
+                               paper->outliers, csv_field(paper->runtime));
+        else
+            csv << ",,,,,,,,,";
+        csv << "\n";
+    }
+    io::write_file_atomic((out / "table1.md").string(), md.str());
+    io::write_file_atomic((out / "table1.csv").string(), csv.str());
+}
+
+void write_rebuild(const std::filesystem::path& out, const std::vector<ReproduceRow>& rows,
+                   const RunInfo& info) {
+    std::ostringstream md;
+    md << header("Scene rebuilding reproduced", info)
+       << "A second scene encoded with the alphabet learned on the first (paper IV-B: model "
+          "construction and instance reduction with a fixed alphabet).\n\n"
+       << "| experiment | alphabet from | \\|A\\| | \\|M\\| | compression | inliers (sigma) | "
+          "outliers (sigma) | inliers (2 sigma) | outliers (2 sigma) |\n"
+       << "|---|---|---|---|---|---|---|---|---|\n";
+    for (const ReproduceRow& r : rows) {
+        if (r.entry.alphabet_from.empty()) continue;
+        if (r.skipped) {
+            md << "| " << r.entry.name << " | " << r.entry.alphabet_from << " | skipped: "
+               << md_cell(r.note) << " | | | | | | |\n";
+            continue;
+        }
+        const Metrics& m = r.result.file.metrics;
+        md << "| " << r.entry.name << " | " << r.entry.alphabet_from << " | " << m.alphabet_size
+           << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
+           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate)
+           << " | " << percent(m.at_2sigma.inlier_rate) << " | "
+           << percent(m.at_2sigma.outlier_rate) << " |\n";
+        if (r.entry.paper == "rebuild")
+            md << "| *paper: second corridor scene* | single scene | 70 | "
+               << thousands(static_cast<std::size_t>(kPaperRebuild.instances)) << " | | "
+               << percent(kPaperRebuild.inliers) << " | " << percent(kPaperRebuild.outliers)
+               << " | | |\n";
+    }
+    io::write_file_atomic((out / "rebuild.md").string(), md.str());
+}
+
+// BIC against |A| and instances per word, by scripts/plot_model.py (matplotlib, h5py).
+bool write_plots(const std::filesystem::path& out, const ReproduceRow& r) {
+    const auto script = source_tree() / "scripts" / "plot_model.py";
+    // The Debian interpreter, which has python3-matplotlib and python3-h5py (a python3 earlier on
+    // PATH, e.g. pyenv's, usually does not).
+    const std::string python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const int status = run_program({python, script.string(), r.result.files.model.string(),
+                                    "--out", (out / "plots").string(), "--label", r.entry.name});
+    if (status != 0) spdlog::warn("{}: plots failed ({} exited {})", r.entry.name, script.string(), status);
+    return status == 0;
+}
+
+std::string now_utc() {
+    const std::time_t t = std::time(nullptr);
+    char buf[64];
+    std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
+    return buf;
+}
+
+}  // namespace
+
+Plan load_plan(const std::filesystem::path& path) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path.string());
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(path.string() + ": not a readable YAML plan (" + e.what() + ")");
+    }
+    Plan plan;
+    plan.path = path;
+    const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+    try {
+        check_keys(root, {"real_data", "quick", "experiments"}, path, "top level");
+        plan.real_data = dir / root["real_data"].as<std::string>("../../shared/data/real");
+        plan.quick = parse_quick(root["quick"], path, "quick");
+        if (!root["experiments"] || !root["experiments"].IsSequence() ||
+            root["experiments"].size() == 0)
+            plan_error(path, "experiments", "expected a non-empty list");
+        std::set<std::string> names;
+        for (const YAML::Node& n : root["experiments"]) {
+            PlanEntry e;
+            const std::string where =
+                "experiment " + (n["name"] ? n["name"].as<std::string>() : std::string("?"));
+            check_keys(n,
+                       {"name", "section", "input", "config", "set", "paper", "alphabet_from",
+                        "max_scans", "z_range", "quick"},
+                       path, where);
+            if (!n["name"] || !n["input"]) plan_error(path, where, "needs name and input");
+            e.name = n["name"].as<std::string>();
+            e.section = n["section"].as<std::string>("");
+            e.input = n["input"].as<std::string>();
+            if (n["config"]) e.config = (dir / n["config"].as<std::string>()).string();
+            if (n["set"]) e.overrides = n["set"].as<std::vector<std::string>>();
+            e.paper = n["paper"].as<std::string>("");
+            e.alphabet_from = n["alphabet_from"].as<std::string>("");
+            e.max_scans = n["max_scans"].as<std::size_t>(0);
+            if (n["z_range"]) e.z_range = n["z_range"].as<std::vector<double>>();
+            e.quick = parse_quick(n["quick"], path, where + ": quick");
+            if (!names.insert(e.name).second) plan_error(path, where, "name used twice");
+            if (!e.alphabet_from.empty() && !names.contains(e.alphabet_from))
+                plan_error(path, where, "alphabet_from '" + e.alphabet_from +
+                                            "' names no earlier experiment");
+            if (!e.paper.empty() && e.paper != "rebuild" && paper_row(e.paper) == nullptr)
+                plan_error(path, where,
+                           "paper '" + e.paper + "': use single_scene, corridor, outdoor or rebuild");
+            if (!e.z_range.empty() && (e.z_range.size() != 2 || !(e.z_range[1] > e.z_range[0])))
+                plan_error(path, where, "z_range needs [min, max] with min < max");
+            if (!e.config.empty() && !std::filesystem::exists(e.config))
+                plan_error(path, where, "config " + e.config + " does not exist");
+            plan.entries.push_back(std::move(e));
+        }
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(path.string() + ": " + e.what());
+    }
+    return plan;
+}
+
+std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& options) {
+    std::filesystem::create_directories(options.out);
+    const std::filesystem::path real_data =
+        options.real_data.empty() ? plan.real_data : options.real_data;
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<ReproduceRow> rows;
+    std::map<std::string, std::filesystem::path> models;  // experiment → its model file
+    const std::size_t total = plan.entries.size();
+    for (const PlanEntry& entry : plan.entries) {
+        ReproduceRow row;
+        row.entry = entry;
+        const std::string source = resolve_input(entry.input, plan.path.parent_path(), real_data);
+        if (entry.input.starts_with("real:") && !std::filesystem::exists(source)) {
+            row.skipped = true;
+            row.note = "real data not found at " + source;
+        } else if (!entry.alphabet_from.empty() && !models.contains(entry.alphabet_from)) {
+            row.skipped = true;
+            row.note = "its alphabet's experiment " + entry.alphabet_from + " was skipped";
+        }
+        if (row.skipped) {
+            spdlog::warn("{}: skipped, {}", entry.name, row.note);
+            rows.push_back(std::move(row));
+            continue;
+        }
+        ConfigOptions config;
+        config.config_path = entry.config;
+        config.overrides = entry.overrides;
+        Experiment e;
+        e.name = entry.name;
+        e.input.source = source;
+        e.input.max_scans = entry.max_scans;
+        if (options.quick) {
+            for (const auto& o : plan.quick.overrides) config.overrides.push_back(o);
+            for (const auto& o : entry.quick.overrides) config.overrides.push_back(o);
+            if (entry.quick.max_scans > 0) e.input.max_scans = entry.quick.max_scans;
+        }
+        e.config = config.resolve();
+        if (!entry.alphabet_from.empty()) e.alphabet_model = models.at(entry.alphabet_from).string();
+        if (entry.z_range.size() == 2) {
+            e.picture.min_z_m = entry.z_range[0];
+            e.picture.max_z_m = entry.z_range[1];
+        }
+        spdlog::info("reproduce: experiment {}/{}: {} ({})", rows.size() + 1, total, entry.name,
+                     entry.section);
+        row.result = run_experiment(e, options.out, options.out / "data", options.show_progress);
+        models[entry.name] = row.result.files.model;
+        if (row.result.reused) row.note = "finished in an earlier run";
+        if (options.plots) write_plots(options.out, row);
+        rows.push_back(std::move(row));
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        spdlog::info("reproduce: {}/{} experiments done, {} elapsed", rows.size(), total,
+                     Progress::format_duration(elapsed));
+    }
+
+    RunInfo info;
+    info.when = now_utc();
+    info.machine = machine_description();
+    info.commit = source_commit();
+    info.plan = plan.path.filename().string();
+    info.threads = tbb::this_task_arena::max_concurrency();
+    info.quick = options.quick;
+    info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (const auto& o : plan.quick.overrides) info.quick_settings += (info.quick_settings.empty() ? "" : ", ") + o;
+    write_table1(options.out, rows, info, plan.quick);
+    write_rebuild(options.out, rows, info);
+    spdlog::info("reproduce: wrote {}/table1.md, table1.csv, rebuild.md in {}",
+                 options.out.string(), Progress::format_duration(info.wall_s));
+    return rows;
+}
+
+void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Action& action) {
+    struct Options {
+        std::string plan;
+        std::string out;
+        std::string real_data;
+        bool quick = false;
+        bool no_plots = false;
+    };
+    auto o = std::make_shared<Options>();
+    auto* cmd = app.add_subcommand(
+        "reproduce",
+        "the paper's Table I, scene rebuilding and figures: every experiment of a plan file, "
+        "then table1.md/.csv, rebuild.md, plots and pictures");
+    cmd->add_option("--plan", o->plan, "plan file (default: configs/reproduce.yaml of the source tree)");
+    cmd->add_option("--out,-o", o->out, "output folder (default results/paper, or results/paper_quick with --quick)");
+    cmd->add_flag("--quick", o->quick, "reduced budgets (the plan's quick settings), minutes not hours");
+    cmd->add_option("--real-data", o->real_data, "folder of the real scans (default: the plan's real_data)");
+    cmd->add_flag("--no-plots", o->no_plots, "skip the matplotlib plots");
+    cmd->callback([o, &global, &action] {
+        action = [o, &global] {
+            const std::filesystem::path plan_path =
+                o->plan.empty() ? source_tree() / "configs" / "reproduce.yaml" : std::filesystem::path(o->plan);
+            if (!std::filesystem::exists(plan_path)) throw UsageError("plan " + plan_path.string() + " does not exist");
+            const Plan plan = load_plan(plan_path);
+            ReproduceOptions options;
+            options.out = o->out.empty() ? (o->quick ? "results/paper_quick" : "results/paper") : o->out;
+            options.quick = o->quick;
+            options.show_progress = !global.quiet;
+            options.plots = !o->no_plots;
+            options.real_data = o->real_data;
+            reproduce(plan, options);
+            return 0;
+        };
+    });
+}
+
+}  // namespace recur3d::pipeline
