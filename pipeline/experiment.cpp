@@ -183,7 +183,7 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
                  alphabet ? fmt::format(", alphabet of {} words", alphabet->words.size())
                           : fmt::format(", {} candidates", config.learning.max_candidates));
     RunResult run = run_graph(data, config, options);
-    write_views(e, result.files, run.file, run.reconstruction, data);
+    if (e.pictures) write_views(e, result.files, run.file, run.reconstruction, data);
     io::write_model_file(result.files.model.string(), run.file);
     if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
     const Metrics& m = run.file.metrics;

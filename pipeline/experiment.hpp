@@ -46,6 +46,7 @@ struct Experiment {
     PipelineConfig config;
     std::string alphabet_model;    ///< "" = learn; else the model file whose alphabet encodes
     PictureOptions picture;        ///< view of the rendered pictures (e.g. a z slab to cut a ceiling)
+    bool pictures = true;          ///< write the PLY, the pictures and the gallery
     std::size_t gallery_words = 16;
     std::size_t checkpoint_every = 25;  ///< rounds between checkpoints (0 = only on a signal)
 };

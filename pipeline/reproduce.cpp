@@ -20,6 +20,7 @@
 #include "pipeline/paper.hpp"
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
+#include "pipeline/report.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -58,18 +59,6 @@ std::string resolve_input(const std::string& input, const std::filesystem::path&
     return p.is_absolute() ? input : (plan_dir / p).string();
 }
 
-std::string percent(double fraction) { return fmt::format("{:.1f} %", 100.0 * fraction); }
-
-std::string thousands(std::size_t n) {
-    const std::string digits = std::to_string(n);
-    std::string s;
-    for (std::size_t i = 0; i < digits.size(); ++i) {
-        if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
-        s += digits[i];
-    }
-    return s;
-}
-
 std::string config_label(const PlanEntry& e, bool quick, const QuickSettings& global_quick) {
     std::string s = e.config.empty() ? "defaults" : std::filesystem::path(e.config).filename().string();
     for (const auto& o : e.overrides) s += " " + o;
@@ -78,22 +67,6 @@ std::string config_label(const PlanEntry& e, bool quick, const QuickSettings& gl
         for (const auto& o : e.quick.overrides) s += " " + o;
     }
     if (!e.alphabet_from.empty()) s += " (alphabet of " + e.alphabet_from + ")";
-    return s;
-}
-
-std::string csv_field(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-}
-
-std::string md_cell(const std::string& text) {
-    std::string s;
-    for (const char c : text) {
-        if (c == '|') s += '\\';
-        s += c;
-    }
     return s;
 }
 
@@ -220,22 +193,8 @@ void write_rebuild(const std::filesystem::path& out, const std::vector<Reproduce
 
 // BIC against |A| and instances per word, by scripts/plot_model.py (matplotlib, h5py).
 bool write_plots(const std::filesystem::path& out, const ReproduceRow& r) {
-    const auto script = source_tree() / "scripts" / "plot_model.py";
-    // The Debian interpreter, which has python3-matplotlib and python3-h5py (a python3 earlier on
-    // PATH, e.g. pyenv's, usually does not).
-    const std::string python =
-        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const int status = run_program({python, script.string(), r.result.files.model.string(),
-                                    "--out", (out / "plots").string(), "--label", r.entry.name});
-    if (status != 0) spdlog::warn("{}: plots failed ({} exited {})", r.entry.name, script.string(), status);
-    return status == 0;
-}
-
-std::string now_utc() {
-    const std::time_t t = std::time(nullptr);
-    char buf[64];
-    std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-    return buf;
+    return run_python_script("plot_model.py", {r.result.files.model.string(), "--out",
+                                               (out / "plots").string(), "--label", r.entry.name});
 }
 
 }  // namespace

@@ -58,6 +58,12 @@ def read_model(path):
     return history, words, alphabet_size, command
 
 
+def save(fig, path):
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp)
+    os.replace(tmp, path)
+
+
 def plot_bic(history, out_path, label):
     import matplotlib.pyplot as plt
 
@@ -81,7 +87,7 @@ def plot_bic(history, out_path, label):
     ax.set_title(f"{label}: BIC during learning")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out_path)
+    save(fig, out_path)
     plt.close(fig)
 
 
@@ -103,7 +109,7 @@ def plot_instances(words, alphabet_size, out_path, label):
     ax.set_title(f"{label}: {int(words.size)} instances of {alphabet_size} words")
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out_path)
+    save(fig, out_path)
     plt.close(fig)
 
 

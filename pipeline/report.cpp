@@ -1,0 +1,63 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/report.hpp"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
+
+#include <ctime>
+#include <filesystem>
+
+#include "pipeline/paths.hpp"
+
+namespace recur3d::pipeline {
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
+std::string md_cell(const std::string& text) {
+    std::string s;
+    for (const char c : text) {
+        if (c == '|') s += '\\';
+        s += c;
+    }
+    return s;
+}
+
+std::string percent(double fraction) { return fmt::format("{:.1f} %", 100.0 * fraction); }
+
+std::string thousands(std::size_t n) {
+    const std::string digits = std::to_string(n);
+    std::string s;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+        s += digits[i];
+    }
+    return s;
+}
+
+std::string now_utc() {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[64];
+    std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+    return buf;
+}
+
+bool run_python_script(const std::string& name, const std::vector<std::string>& args) {
+    const auto script = source_tree() / "scripts" / name;
+    const std::string python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    std::vector<std::string> argv{python, script.string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const int status = run_program(argv);
+    if (status != 0) spdlog::warn("{} failed (exit status {})", script.string(), status);
+    return status == 0;
+}
+
+}  // namespace recur3d::pipeline

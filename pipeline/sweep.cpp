@@ -1,0 +1,352 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/sweep.hpp"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+#include <tbb/task_arena.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/reader_util.hpp"
+#include "pipeline/cli.hpp"
+#include "pipeline/paths.hpp"
+#include "pipeline/progress.hpp"
+#include "pipeline/report.hpp"
+#include "stages/likelihood.hpp"
+
+namespace recur3d::pipeline {
+namespace {
+
+[[noreturn]] void sweep_error(const std::filesystem::path& path, const std::string& problem) {
+    throw std::runtime_error(path.string() + ": " + problem);
+}
+
+std::filesystem::path points_dir(const std::filesystem::path& out) { return out / "points"; }
+
+bool in_shard(std::size_t index, const Shard& shard) {
+    return index % shard.count == shard.index;
+}
+
+// Logs also go to OUT/sweep.log (appended, so a restarted sweep keeps the night's history), at
+// info level even with --quiet; the terminal keeps its level.
+void add_log_file(const std::filesystem::path& path) {
+    auto logger = spdlog::default_logger();
+    const auto console_level = logger->level();
+    for (auto& sink : logger->sinks()) sink->set_level(console_level);
+    auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path.string(), false);
+    file->set_level(std::min(console_level, spdlog::level::info));
+    logger->sinks().push_back(file);
+    logger->set_level(std::min(console_level, spdlog::level::info));
+    logger->flush_on(spdlog::level::info);
+}
+
+struct PointRow {
+    const SweepPoint* point = nullptr;
+    bool found = false;
+    io::ModelFile file;
+};
+
+void write_tables(const Sweep& sweep, const std::filesystem::path& out,
+                  const std::vector<PointRow>& rows) {
+    std::ostringstream csv;
+    csv << "point";
+    for (const auto& k : sweep.keys) csv << "," << csv_field(k);
+    csv << ",status,alphabet_size,instances,word_points,data_points,sparse_data_points,"
+           "reconstruction_points,model_bytes,original_bytes,compression_rate,gzip_rate,inliers,"
+           "outliers,inliers_2sigma,outliers_2sigma,ceiling_inliers,ceiling_inliers_2sigma,bic,"
+           "log_likelihood,k,epsilon_m,delta_m,rounds,runtime_s\n";
+    std::ostringstream md;
+    md << "# Sweep " << sweep.path.filename().string() << "\n\n"
+       << "- made by `recur3d sweep` (report written " << now_utc() << ")\n"
+       << "- machine: " << machine_description()
+       << "; threads: " << tbb::this_task_arena::max_concurrency()
+       << "\n- commit: " << source_commit() << "\n- input: " << sweep.input.source
+       << (sweep.input.max_scans > 0 ? fmt::format(" (first {} scans)", sweep.input.max_scans) : "")
+       << "; " << sweep.points.size() << " points\n\n"
+       << "Inliers/outliers at sigma are the paper's definition; at 2 sigma, one beam spacing. "
+          "Runtime is each point's own learn + reduce + metrics time.\n\n| point |";
+    for (const auto& k : sweep.keys) md << " " << md_cell(k) << " |";
+    md << " \\|A\\| | \\|M\\| | compression | gzip | inliers (sigma) | outliers (sigma) | inliers "
+          "(2 sigma) | outliers (2 sigma) | BIC | runtime |\n|---|";
+    for (std::size_t i = 0; i < sweep.keys.size(); ++i) md << "---|";
+    md << "---|---|---|---|---|---|---|---|---|---|\n";
+
+    for (const PointRow& r : rows) {
+        const SweepPoint& p = *r.point;
+        csv << p.name;
+        md << "| " << p.name << " |";
+        for (const auto& [key, value] : p.values) {
+            csv << "," << csv_field(value);
+            md << " " << md_cell(value) << " |";
+        }
+        if (!r.found) {
+            csv << ",missing" << std::string(23, ',') << "\n";
+            md << " missing | | | | | | | | | |\n";
+            continue;
+        }
+        const io::ModelFile& f = r.file;
+        const Metrics& m = f.metrics;
+        const std::size_t k =
+            parameter_count(m.word_points, m.instances, p.config.likelihood);
+        const double runtime = model_runtime_s(f);
+        // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
+        csv << fmt::format(",done,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                           m.alphabet_size, m.instances, m.word_points, m.data_points,
+                           m.sparse_data_points, m.reconstruction_points, m.model_bytes,
+                           m.original_bytes, m.compression_rate, m.gzip_rate,
+                           m.at_sigma.inlier_rate, m.at_sigma.outlier_rate,
+                           m.at_2sigma.inlier_rate, m.at_2sigma.outlier_rate,
+                           m.ceiling_inlier_rate, m.ceiling_inlier_rate_2sigma, f.bic,
+                           f.log_likelihood, k, f.epsilon_m, f.alphabet.delta_m,
+                           f.history.size(), runtime);
+        md << " " << m.alphabet_size << " | " << thousands(m.instances) << " | "
+           << percent(m.compression_rate) << " | " << percent(m.gzip_rate) << " | "
+           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
+           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
+           << " | " << fmt::format("{:.6g}", f.bic) << " | " << Progress::format_duration(runtime)
+           << " |\n";
+    }
+    io::write_file_atomic((out / "sweep.csv").string(), csv.str());
+    io::write_file_atomic((out / "sweep.md").string(), md.str());
+}
+
+Experiment point_experiment(const Sweep& sweep, const SweepPoint& p) {
+    Experiment e;
+    e.name = p.name;
+    e.input = sweep.input;
+    e.config = p.config;
+    e.pictures = sweep.pictures;
+    return e;
+}
+
+}  // namespace
+
+Sweep load_sweep(const std::filesystem::path& path) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path.string());
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(path.string() + ": not a readable YAML sweep file (" + e.what() +
+                                 ")");
+    }
+    Sweep sweep;
+    sweep.path = path;
+    const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+    PipelineConfig base;
+    std::vector<std::vector<std::string>> values;
+    try {
+        if (!root.IsMap()) sweep_error(path, "expected a mapping");
+        const std::set<std::string> allowed{"input", "base", "set", "max_scans", "pictures", "grid"};
+        for (const auto& kv : root)
+            if (!allowed.contains(kv.first.as<std::string>()))
+                sweep_error(path, "unknown key '" + kv.first.as<std::string>() + "'");
+        if (!root["input"]) sweep_error(path, "needs input");
+        const std::string input = root["input"].as<std::string>();
+        sweep.input.source = input.starts_with("preset:") || std::filesystem::path(input).is_absolute()
+                                 ? input
+                                 : (dir / input).string();
+        sweep.input.max_scans = root["max_scans"].as<std::size_t>(0);
+        sweep.pictures = root["pictures"].as<bool>(false);
+        if (root["base"]) base = load_config_file((dir / root["base"].as<std::string>()).string());
+        if (root["set"])
+            for (const auto& o : root["set"].as<std::vector<std::string>>()) apply_override(base, o);
+        const YAML::Node grid = root["grid"];
+        if (!grid || !grid.IsMap() || grid.size() == 0)
+            sweep_error(path, "grid: expected a mapping of config keys to lists of values");
+        for (const auto& kv : grid) {
+            const std::string key = kv.first.as<std::string>();
+            if (!kv.second.IsSequence() || kv.second.size() == 0)
+                sweep_error(path, "grid: " + key + ": expected a non-empty list of values");
+            sweep.keys.push_back(key);
+            values.push_back(kv.second.as<std::vector<std::string>>());
+        }
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(path.string() + ": " + e.what());
+    }
+    // The full grid, first key slowest (odometer order).
+    std::size_t total = 1;
+    for (const auto& v : values) total *= v.size();
+    for (std::size_t i = 0; i < total; ++i) {
+        SweepPoint p;
+        p.index = i;
+        p.name = fmt::format("p{:03}", i);
+        p.config = base;
+        std::size_t rest = i;
+        std::vector<std::size_t> digit(values.size());
+        for (std::size_t k = values.size(); k-- > 0;) {
+            digit[k] = rest % values[k].size();
+            rest /= values[k].size();
+        }
+        for (std::size_t k = 0; k < values.size(); ++k) {
+            const std::string& value = values[k][digit[k]];
+            p.values.emplace_back(sweep.keys[k], value);
+            try {
+                apply_override(p.config, sweep.keys[k] + "=" + value);
+            } catch (const std::exception& e) {
+                sweep_error(path, "grid: " + std::string(e.what()));
+            }
+        }
+        validate(p.config, path.string() + " point " + p.name);
+        sweep.points.push_back(std::move(p));
+    }
+    return sweep;
+}
+
+Shard parse_shard(const std::string& text) {
+    const auto slash = text.find('/');
+    std::size_t used_i = 0, used_n = 0;
+    Shard s;
+    try {
+        if (slash == std::string::npos) throw std::invalid_argument("no slash");
+        s.index = std::stoul(text.substr(0, slash), &used_i);
+        s.count = std::stoul(text.substr(slash + 1), &used_n);
+    } catch (const std::exception&) {
+        throw std::invalid_argument("--shard " + text + ": expected I/N, e.g. 0/4");
+    }
+    if (used_i != slash || used_n != text.size() - slash - 1 || s.count == 0 || s.index >= s.count)
+        throw std::invalid_argument("--shard " + text + ": expected I/N with 0 <= I < N");
+    return s;
+}
+
+std::size_t run_sweep(const Sweep& sweep, const SweepOptions& options) {
+    std::filesystem::create_directories(options.out);
+    std::vector<const SweepPoint*> mine;
+    for (const SweepPoint& p : sweep.points)
+        if (in_shard(p.index, options.shard)) mine.push_back(&p);
+    spdlog::info("sweep {}: {} points{}, output {}", sweep.path.string(), sweep.points.size(),
+                 options.shard.count > 1
+                     ? fmt::format(", shard {}/{} runs {} of them", options.shard.index,
+                                   options.shard.count, mine.size())
+                     : "",
+                 options.out.string());
+    const auto start = std::chrono::steady_clock::now();
+    std::size_t done = 0, ran = 0;
+    double run_seconds = 0.0;
+    for (const SweepPoint* p : mine) {
+        std::string params;
+        for (const auto& [k, v] : p->values) params += (params.empty() ? "" : ", ") + k + "=" + v;
+        spdlog::info("sweep: point {} ({}/{}): {}", p->name, done + 1, mine.size(), params);
+        const auto t0 = std::chrono::steady_clock::now();
+        const ExperimentResult r = run_experiment(point_experiment(sweep, *p),
+                                                  points_dir(options.out), options.out / "data",
+                                                  options.show_progress);
+        ++done;
+        if (!r.reused) {
+            ++ran;
+            run_seconds +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        }
+        // ETA from the points run in this session (reused ones cost nothing).
+        const double per_point = ran > 0 ? run_seconds / static_cast<double>(ran) : 0.0;
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        spdlog::info("sweep: {}/{} points done, {} elapsed{}", done, mine.size(),
+                     Progress::format_duration(elapsed),
+                     ran > 0 ? ", ETA " + Progress::format_duration(
+                                              per_point * static_cast<double>(mine.size() - done))
+                             : "");
+    }
+    if (options.shard.count == 1) {
+        write_sweep_report(sweep, options.out, {}, options.plots);
+    } else {
+        spdlog::info("sweep: shard {}/{} finished; when all shards are done, run recur3d sweep "
+                     "--merge to write the table",
+                     options.shard.index, options.shard.count);
+    }
+    return ran;
+}
+
+std::size_t write_sweep_report(const Sweep& sweep, const std::filesystem::path& out,
+                               const std::vector<std::filesystem::path>& extra_dirs, bool plots) {
+    std::filesystem::create_directories(out);
+    std::vector<PointRow> rows;
+    std::size_t missing = 0;
+    for (const SweepPoint& p : sweep.points) {
+        PointRow row;
+        row.point = &p;
+        std::vector<std::filesystem::path> dirs{out};
+        dirs.insert(dirs.end(), extra_dirs.begin(), extra_dirs.end());
+        for (const auto& d : dirs) {
+            const auto model = experiment_files(points_dir(d), p.name).model;
+            if (!std::filesystem::exists(model)) continue;
+            row.file = io::read_model_file(model.string());
+            // The config may differ only where encoding would change it, and sweeps learn.
+            if (row.file.config_yaml != to_yaml(p.config))
+                throw std::runtime_error(model.string() + " was made with another config than " +
+                                         "point " + p.name + " of " + sweep.path.string());
+            row.found = true;
+            break;
+        }
+        if (!row.found) {
+            ++missing;
+            spdlog::warn("sweep: point {} has no model file yet", p.name);
+        }
+        rows.push_back(std::move(row));
+    }
+    write_tables(sweep, out, rows);
+    if (plots) run_python_script("plot_sweep.py", {(out / "sweep.csv").string(), "--out", (out / "plots").string()});
+    spdlog::info("sweep: wrote {}/sweep.csv and sweep.md ({} of {} points{})", out.string(),
+                 sweep.points.size() - missing, sweep.points.size(),
+                 missing > 0 ? ", the others marked missing" : "");
+    return missing;
+}
+
+void register_sweep_command(CLI::App& app, const GlobalOptions& global, Action& action) {
+    struct Options {
+        std::string config;
+        std::string out;
+        std::string shard = "0/1";
+        bool merge = false;
+        std::vector<std::string> from;
+        bool no_plots = false;
+    };
+    auto o = std::make_shared<Options>();
+    auto* cmd = app.add_subcommand(
+        "sweep",
+        "run a grid of configs (e.g. delta x lambda) on one data set: learn + reduce + evaluate "
+        "per point, then one table and plots; restartable, shardable");
+    cmd->add_option("--config,-c", o->config, "sweep file (YAML: input, base, set, grid)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--out,-o", o->out, "output folder, e.g. results/sweeps/NAME")->required();
+    cmd->add_option("--shard", o->shard, "run every N-th point starting at I (I/N, 0 <= I < N)");
+    cmd->add_flag("--merge", o->merge,
+                  "run nothing: collect the points' model files into sweep.csv/.md and plots");
+    cmd->add_option("--from", o->from,
+                    "with --merge: further output folders holding shards' points/ (default: --out)");
+    cmd->add_flag("--no-plots", o->no_plots, "skip the matplotlib plots");
+    cmd->callback([o, &global, &action] {
+        action = [o, &global] {
+            const Sweep sweep = load_sweep(o->config);
+            SweepOptions options;
+            options.out = o->out;
+            try {
+                options.shard = parse_shard(o->shard);
+            } catch (const std::invalid_argument& e) {
+                throw UsageError(e.what());
+            }
+            options.show_progress = !global.quiet;
+            options.plots = !o->no_plots;
+            std::filesystem::create_directories(options.out);
+            add_log_file(options.out / "sweep.log");
+            if (o->merge) {
+                std::vector<std::filesystem::path> dirs(o->from.begin(), o->from.end());
+                const std::size_t missing = write_sweep_report(sweep, options.out, dirs, options.plots);
+                return missing == 0 ? 0 : 1;
+            }
+            if (!o->from.empty()) throw UsageError("--from goes with --merge");
+            run_sweep(sweep, options);
+            return 0;
+        };
+    });
+}
+
+}  // namespace recur3d::pipeline
