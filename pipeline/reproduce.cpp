@@ -123,8 +123,9 @@ void write_table1(const std::filesystem::path& out, const std::vector<ReproduceR
         const io::ModelFile& f = r.result.file;
         const Metrics& m = f.metrics;
         const double runtime = model_runtime_s(f);
-        md << "| " << e.name << " | " << md_cell(e.input) << " (" << thousands(m.data_points)
-           << " pts) | " << m.alphabet_size << " | " << fmt::format("{:.2f} m", f.alphabet.delta_m)
+        md << "| " << e.name << " | " << md_cell(e.input) << " ("
+           << (r.max_scans > 0 ? fmt::format("first {} scans, ", r.max_scans) : "")
+           << thousands(m.data_points) << " pts) | " << m.alphabet_size << " | " << fmt::format("{:.2f} m", f.alphabet.delta_m)
            << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
            << percent(m.gzip_rate) << " | " << percent(m.at_sigma.inlier_rate) << " | "
            << percent(m.at_sigma.outlier_rate) << " | " << percent(m.at_2sigma.inlier_rate)
@@ -260,6 +261,10 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
     const std::filesystem::path real_data =
         options.real_data.empty() ? plan.real_data : options.real_data;
     const auto start = std::chrono::steady_clock::now();
+    // What the run is made from, taken now: the checkout may move on while it runs.
+    RunInfo info;
+    info.when = now_utc();
+    info.commit = source_commit();
     std::vector<ReproduceRow> rows;
     std::map<std::string, std::filesystem::path> models;  // experiment → its model file
     const std::size_t total = plan.entries.size();
@@ -292,6 +297,7 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
             if (entry.quick.max_scans > 0) e.input.max_scans = entry.quick.max_scans;
         }
         e.config = config.resolve();
+        row.max_scans = e.input.max_scans;
         if (!entry.alphabet_from.empty()) e.alphabet_model = models.at(entry.alphabet_from).string();
         if (entry.z_range.size() == 2) {
             e.picture.min_z_m = entry.z_range[0];
@@ -310,10 +316,7 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
                      Progress::format_duration(elapsed));
     }
 
-    RunInfo info;
-    info.when = now_utc();
     info.machine = machine_description();
-    info.commit = source_commit();
     info.plan = plan.path.filename().string();
     info.threads = tbb::this_task_arena::max_concurrency();
     info.quick = options.quick;

@@ -73,6 +73,7 @@ struct ReproduceRow {
     bool skipped = false;
     std::string note;         ///< why it was skipped, or what it reused
     ExperimentResult result;  ///< valid unless skipped
+    std::size_t max_scans = 0;  ///< scans used if cut (quick runs), 0 = all
 };
 
 /// Runs every experiment of the plan into options.out and writes table1.md, table1.csv,
