@@ -68,7 +68,7 @@ void write_tables(const Sweep& sweep, const std::filesystem::path& out,
        << "- made by `recur3d sweep` (report written " << now_utc() << ")\n"
        << "- machine: " << machine_description()
        << "; threads: " << tbb::this_task_arena::max_concurrency()
-       << "\n- commit: " << source_commit() << "\n- input: " << sweep.input.source
+       << "\n- commit (when the report was written): " << source_commit() << "\n- input: " << sweep.input.source
        << (sweep.input.max_scans > 0 ? fmt::format(" (first {} scans)", sweep.input.max_scans) : "")
        << "; " << sweep.points.size() << " points\n\n"
        << "Inliers/outliers at sigma are the paper's definition; at 2 sigma, one beam spacing. "
