@@ -17,6 +17,7 @@
 #include "io/hdf5_dataset.hpp"
 #include "io/model_file.hpp"
 #include "stages/simulator.hpp"
+#include "tests/support/cli.hpp"
 
 extern char** environ;
 
@@ -34,11 +35,7 @@ struct Dir {
     ~Dir() { fs::remove_all(path); }
 };
 
-int run(const std::string& args) {
-    const std::string cmd = std::string(RECUR3D_BINARY) + " " + args + " >/dev/null 2>&1";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args) { return test::run_recur3d(args); }
 
 pid_t spawn(const std::vector<std::string>& args) {
     std::vector<char*> argv;

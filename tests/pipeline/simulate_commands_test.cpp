@@ -13,6 +13,7 @@
 
 #include "io/hdf5_dataset.hpp"
 #include "stages/simulator.hpp"
+#include "tests/support/cli.hpp"
 
 namespace recur3d {
 namespace {
@@ -27,16 +28,9 @@ fs::path temp_dir(const std::string& tag) {
     return dir;
 }
 
-int run(const std::string& args) {
-    const std::string cmd = std::string(RECUR3D_BINARY) + " " + args + " >/dev/null 2>&1";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args) { return test::run_recur3d(args); }
 
-std::string bytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string bytes(const fs::path& p) { return test::file_bytes(p); }
 
 TEST(SimulateCommand, SameSeedSameFileBitForBit) {
     const fs::path dir = temp_dir("seed");
