@@ -28,6 +28,12 @@ features:
     frame_fallback: "dominant"
     collinear_ratio: 0.05
     fill_passes: 2
+    patch_sampling: "cell_max"
+    splat_radius_cells: 1.5
+    front_tolerance: 0.3
+    coverage_fraction: 0.5
+    weighted_normals: false
+    patch_radius_factor: 1.0
 words:
   thin_to_epsilon: false
 model:

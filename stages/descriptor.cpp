@@ -12,26 +12,34 @@ namespace recur3d {
 namespace {
 
 /// Smallest-eigenvalue direction of the neighbours closer than squared_radius; false when they
-/// are fewer than 3 or (nearly) collinear.
+/// are fewer than 3 or (nearly) collinear. `weighted`: weights (1 − d²/r²)², so a point entering
+/// or leaving the ball moves the normal continuously (on a 2 cm beam grid a δ/2 ball holds ~20
+/// points, and equal weights let the grid's phase tilt normals at edges by several degrees).
 bool pca_normal(const PointCloud& points,
                 const Point3f& p,
                 std::span<const Neighbor> sorted,
                 float squared_radius,
                 double collinear_ratio,
+                bool weighted,
                 Eigen::Vector3d& normal) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    double total = 0.0;
     std::size_t n = 0;
     const Eigen::Vector3d pd = p.cast<double>();
+    const double inv_r2 = 1.0 / static_cast<double>(squared_radius);
     for (const Neighbor& h : sorted) {
         if (h.squared_dist >= squared_radius) break;  // sorted: the rest are farther
         const Eigen::Vector3d q = points[h.index].cast<double>() - pd;
-        sum += q;
-        outer += q * q.transpose();
+        const double t = 1.0 - static_cast<double>(h.squared_dist) * inv_r2;
+        const double w = weighted ? t * t : 1.0;
+        sum += w * q;
+        outer += w * (q * q.transpose());
+        total += w;
         ++n;
     }
-    if (n < 3) return false;
-    const double inv = 1.0 / static_cast<double>(n);
+    if (n < 3 || !(total > 0.0)) return false;
+    const double inv = 1.0 / total;
     const Eigen::Matrix3d cov = outer * inv - (sum * inv) * (sum * inv).transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
@@ -106,6 +114,79 @@ Eigen::Vector3d dominant_axis(const PointCloud& points,
     return sign * y;
 }
 
+/// The "interpolated" patch (DescriptorConfig): the paper's patch is an interpolated range image
+/// seen along the normal, whereas the largest height inside a 2 cm cell jumps with the beam
+/// grid's phase, most of all at silhouettes, where a cell flips between a height and −1. Each
+/// cell takes a (1 − d²/r²)²-weighted mean over the points within r of its centre in the plane,
+/// keeping only the front surface (within front_tolerance·δ of the highest of them) so a depth
+/// jump stays a jump; partly covered cells blend toward −1 by their weight, so the silhouette
+/// moves continuously with the samples. Writes h (already −inf) in place; cells left at −inf
+/// have no point within r.
+void interpolated_patch(const PointCloud& points,
+                        const Eigen::Matrix3d& Rt,
+                        const Eigen::Vector3d& origin,
+                        std::span<const Neighbor> neighbours,
+                        double delta_m,
+                        const DescriptorConfig& config,
+                        double beam_spacing_m,
+                        double cos_incidence,
+                        std::vector<double>& h) {
+    const int P = config.patch_size;
+    const auto cells = static_cast<std::size_t>(P * P);
+    const double cell_m = 2.0 * delta_m / static_cast<double>(P);
+    const double cell_per_m = 1.0 / cell_m;
+    // The splat radius follows the coarser of cell and beam spacing, so far surfaces have no holes.
+    const double spacing = std::max(cell_m, beam_spacing_m);
+    const double r = config.splat_radius_cells * spacing;
+    const double r2 = r * r;
+    const int reach = static_cast<int>(std::ceil(r * cell_per_m));
+    // A surface sampled at spacing s, seen at incidence cos θ, has cos θ / s² points per m² of
+    // the patch plane; ∫(1 − d²/r²)² dA = π r² / 3.
+    double full_weight = 0.0;
+    if (beam_spacing_m > 0.0 && config.coverage_fraction > 0.0) {
+        const double density = std::max(0.2, cos_incidence) / (beam_spacing_m * beam_spacing_m);
+        full_weight = config.coverage_fraction * density * std::numbers::pi * r2 / 3.0;
+    }
+    struct Local {
+        double x, y, z;
+    };
+    std::vector<Local> locals;
+    locals.reserve(neighbours.size());
+    for (const Neighbor& n : neighbours) {
+        const Eigen::Vector3d l = Rt * (points[n.index].cast<double>() - origin);
+        locals.push_back({l.x(), l.y(), std::clamp(l.z(), -delta_m, delta_m) / delta_m});
+    }
+    // Visits the cells whose centre lies within r of the point, in the plane.
+    auto for_cells = [&](const Local& q, auto&& body) {
+        const double fx = (q.x + delta_m) * cell_per_m - 0.5;  // in cell-centre units
+        const double fy = (q.y + delta_m) * cell_per_m - 0.5;
+        const int c0 = static_cast<int>(std::floor(fx));
+        const int r0 = static_cast<int>(std::floor(fy));
+        for (int row = std::max(0, r0 - reach + 1); row <= std::min(P - 1, r0 + reach); ++row)
+            for (int col = std::max(0, c0 - reach + 1); col <= std::min(P - 1, c0 + reach); ++col) {
+                const double dx = (fx - col) * cell_m, dy = (fy - row) * cell_m;
+                const double d2 = dx * dx + dy * dy;
+                if (d2 < r2) body(static_cast<std::size_t>(row * P + col), d2);
+            }
+    };
+    for (const Local& q : locals)
+        for_cells(q, [&](std::size_t i, double) { h[i] = std::max(h[i], q.z); });
+    std::vector<double> sum(cells, 0.0), weight(cells, 0.0);
+    for (const Local& q : locals)
+        for_cells(q, [&](std::size_t i, double d2) {
+            if (q.z < h[i] - config.front_tolerance) return;
+            const double t = 1.0 - d2 / r2;
+            sum[i] += t * t * q.z;
+            weight[i] += t * t;
+        });
+    for (std::size_t i = 0; i < cells; ++i) {
+        if (!(weight[i] > 0.0)) continue;
+        const double mean = sum[i] / weight[i];
+        const double c = full_weight > 0.0 ? std::min(1.0, weight[i] / full_weight) : 1.0;
+        h[i] = c * mean - (1.0 - c);
+    }
+}
+
 }  // namespace
 
 NormalEstimate estimate_normal(const PointCloud& points,
@@ -120,9 +201,11 @@ NormalEstimate estimate_normal(const PointCloud& points,
     Eigen::Vector3d n;
     const Eigen::Vector3d view = sensor_origin - p.cast<double>();
     // DESIGN.md, last section: δ/2, then δ, then the view direction.
-    if (pca_normal(points, p, within_delta, half * half, config.collinear_ratio, n)) {
+    if (pca_normal(points, p, within_delta, half * half, config.collinear_ratio,
+                   config.weighted_normals, n)) {
         out.source = NormalSource::kPcaHalfDelta;
-    } else if (pca_normal(points, p, within_delta, full * full, config.collinear_ratio, n)) {
+    } else if (pca_normal(points, p, within_delta, full * full, config.collinear_ratio,
+                          config.weighted_normals, n)) {
         out.source = NormalSource::kPcaDelta;
     } else {
         out.source = NormalSource::kViewDirection;
@@ -162,17 +245,28 @@ Eigen::Matrix3d feature_frame(const PointCloud& points,
 
 std::vector<float> height_patch(const PointCloud& points,
                                 const Eigen::Isometry3d& T_world_feature,
-                                std::span<const Neighbor> within_delta,
+                                std::span<const Neighbor> neighbours,
                                 double delta_m,
-                                const DescriptorConfig& config) {
+                                const DescriptorConfig& config,
+                                double beam_spacing_m,
+                                double cos_incidence) {
     const int P = config.patch_size;
     const auto cells = static_cast<std::size_t>(P * P);
     constexpr double kEmpty = -std::numeric_limits<double>::infinity();
     std::vector<double> h(cells, kEmpty);
     const Eigen::Matrix3d Rt = T_world_feature.linear().transpose();
     const Eigen::Vector3d origin = T_world_feature.translation();
-    const double cell_per_m = static_cast<double>(P) / (2.0 * delta_m);
-    for (const Neighbor& n : within_delta) {
+    const double cell_m = 2.0 * delta_m / static_cast<double>(P);
+    const double cell_per_m = 1.0 / cell_m;
+    if (config.patch_sampling == "interpolated") {
+        interpolated_patch(points, Rt, origin, neighbours, delta_m, config, beam_spacing_m,
+                           cos_incidence, h);
+        std::vector<float> out(cells);
+        for (std::size_t i = 0; i < cells; ++i)
+            out[i] = h[i] == kEmpty ? -1.0F : static_cast<float>(h[i]);
+        return out;
+    }
+    for (const Neighbor& n : neighbours) {
         const Eigen::Vector3d local = Rt * (points[n.index].cast<double>() - origin);
         const int col = static_cast<int>(std::floor((local.x() + delta_m) * cell_per_m));
         const int row = static_cast<int>(std::floor((local.y() + delta_m) * cell_per_m));
@@ -216,19 +310,30 @@ std::vector<float> height_patch(const PointCloud& points,
 
 Feature compute_feature(const Scan& scan,
                         std::uint32_t point_index,
-                        std::span<const Neighbor> within_delta,
+                        std::span<const Neighbor> neighbours,
                         double delta_m,
                         const DescriptorConfig& config) {
     Feature f;
     f.point_index = point_index;
     const Point3f& p = scan.points[point_index];
+    // The sorted prefix within δ, the set a radius query at δ would return.
+    const auto r = static_cast<float>(delta_m);
+    const auto end =
+        std::partition_point(neighbours.begin(), neighbours.end(),
+                             [&](const Neighbor& h) { return h.squared_dist < r * r; });
+    const std::span<const Neighbor> within_delta(neighbours.begin(), end);
     const NormalEstimate normal =
         estimate_normal(scan.points, p, within_delta, delta_m, sensor_origin(scan), config);
     f.normal_source = normal.source;
     f.T_world_feature.linear() =
         feature_frame(scan.points, p, within_delta, normal.normal, delta_m, config);
     f.T_world_feature.translation() = p.cast<double>();
-    f.descriptor = height_patch(scan.points, f.T_world_feature, within_delta, delta_m, config);
+    const Eigen::Vector3d view = sensor_origin(scan) - p.cast<double>();
+    const double range = view.norm();
+    const double cos_incidence =
+        range > 0.0 ? std::abs(f.T_world_feature.linear().col(2).dot(view)) / range : 1.0;
+    f.descriptor = height_patch(scan.points, f.T_world_feature, neighbours, delta_m, config,
+                                range * coarser_alpha_rad(scan), cos_incidence);
     f.support = static_cast<std::uint32_t>(within_delta.size());
     return f;
 }

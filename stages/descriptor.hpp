@@ -22,8 +22,30 @@ struct DescriptorConfig {
     std::string frame_fallback = "dominant";
     /// PCA points count as collinear when λ_mid < collinear_ratio · λ_max; 0..1.
     double collinear_ratio = 0.05;
-    /// Dilation passes that fill empty patch cells from their 8 neighbours; 0..P.
+    /// "cell_max": dilation passes that fill empty patch cells from their 8 neighbours; 0..P.
+    /// ("interpolated" needs none: its splat radius follows the beam spacing.)
     int fill_passes = 2;
+    /// How a cell gets its height: "interpolated" (weighted mean of the front surface near the
+    /// cell centre, little affected by where the beams happen to hit) or "cell_max" (largest
+    /// height of the points inside the cell).
+    std::string patch_sampling = "cell_max";
+    /// "interpolated": points within this many cell widths of a cell centre contribute; 0.5..4.
+    double splat_radius_cells = 1.5;
+    /// "interpolated": points lower than the cell's highest nearby point by more than this
+    /// fraction of δ belong to a surface behind it and are left out; > 0.
+    double front_tolerance = 0.3;
+    /// "interpolated": a cell whose summed point weight reaches this fraction of what a surface
+    /// seen at the feature's beam spacing would give counts as fully covered; less coverage
+    /// blends its height toward −1 ("nothing near"), so silhouettes move smoothly with the
+    /// samples; 0 = no blending (any nearby point covers the cell); 0..1.
+    double coverage_fraction = 0.5;
+    /// PCA weights points by (1 − d²/r²)² (r = the PCA radius), so that the normal changes
+    /// smoothly as points enter or leave the ball; false = equal weights.
+    bool weighted_normals = false;
+    /// The patch sees the points within this multiple of δ; √2 reaches the corners of the
+    /// [−δ, δ]² square, 1 cuts them (and the in-plane reach of raised points) at the δ ball;
+    /// 1..2. Normal, frame and support always use the points within δ.
+    double patch_radius_factor = 1.0;
 
     template <class V>
     void visit(V& v) {
@@ -32,6 +54,12 @@ struct DescriptorConfig {
         v("frame_fallback", frame_fallback);
         v("collinear_ratio", collinear_ratio);
         v("fill_passes", fill_passes);
+        v("patch_sampling", patch_sampling);
+        v("splat_radius_cells", splat_radius_cells);
+        v("front_tolerance", front_tolerance);
+        v("coverage_fraction", coverage_fraction);
+        v("weighted_normals", weighted_normals);
+        v("patch_radius_factor", patch_radius_factor);
     }
     void validate() const {
         if (patch_size < 2 || patch_size > 64)
@@ -44,6 +72,15 @@ struct DescriptorConfig {
             throw std::invalid_argument("collinear_ratio must be in [0, 1)");
         if (fill_passes < 0 || fill_passes > patch_size)
             throw std::invalid_argument("fill_passes must be in 0..patch_size");
+        if (patch_sampling != "interpolated" && patch_sampling != "cell_max")
+            throw std::invalid_argument("patch_sampling must be \"interpolated\" or \"cell_max\"");
+        if (!(splat_radius_cells >= 0.5 && splat_radius_cells <= 4.0))
+            throw std::invalid_argument("splat_radius_cells must be in [0.5, 4]");
+        if (!(front_tolerance > 0.0)) throw std::invalid_argument("front_tolerance must be > 0");
+        if (!(coverage_fraction >= 0.0 && coverage_fraction <= 1.0))
+            throw std::invalid_argument("coverage_fraction must be in [0, 1]");
+        if (!(patch_radius_factor >= 1.0 && patch_radius_factor <= 2.0))
+            throw std::invalid_argument("patch_radius_factor must be in [1, 2]");
     }
 };
 
@@ -75,20 +112,26 @@ Eigen::Matrix3d feature_frame(const PointCloud& points,
                               double delta_m,
                               const DescriptorConfig& config);
 
-/// P×P height patch (row-major, row = frame y, column = frame x, both from −δ to δ): each cell
-/// the largest height (q − p)·z of the neighbours over it, clamped to [−δ, δ] and divided by δ;
-/// empty cells filled by fill_passes rounds of averaging filled 8-neighbours, the rest −1.
+/// P×P height patch (row-major, row = frame y, column = frame x, both from −δ to δ) of the
+/// `neighbours`, heights (q − p)·z clamped to [−δ, δ] and divided by δ; cells with nothing near
+/// are −1. "cell_max": each cell the largest height over it, empty cells filled by fill_passes
+/// rounds of averaging filled 8-neighbours. "interpolated": see DescriptorConfig;
+/// beam_spacing_m (range · α at the feature, 0 = unknown) sets the splat radius and the weight
+/// of a fully covered cell, cos_incidence (|z · view direction|) the surface's point density.
 std::vector<float> height_patch(const PointCloud& points,
                                 const Eigen::Isometry3d& T_world_feature,
-                                std::span<const Neighbor> within_delta,
+                                std::span<const Neighbor> neighbours,
                                 double delta_m,
-                                const DescriptorConfig& config);
+                                const DescriptorConfig& config,
+                                double beam_spacing_m = 0.0,
+                                double cos_incidence = 1.0);
 
-/// The whole feature of point `point_index` of `scan`: normal, frame, descriptor, support
-/// (= within_delta.size()). kind and scan index are left for the caller.
+/// The whole feature of point `point_index` of `scan`: normal, frame, descriptor, support (the
+/// points within δ). `neighbours` are the points within patch_radius_factor·δ, sorted by
+/// distance as KdTree::radius_search returns them; kind and scan index are left for the caller.
 Feature compute_feature(const Scan& scan,
                         std::uint32_t point_index,
-                        std::span<const Neighbor> within_delta,
+                        std::span<const Neighbor> neighbours,
                         double delta_m,
                         const DescriptorConfig& config);
 

@@ -44,15 +44,16 @@ ScanFeatures extract_scan_features(const Scan& scan,
     const std::size_t n_interest = interest.points.size();
     const std::size_t n = n_interest + uniform.size();
     std::vector<Feature> all(n);
-    // One radius query at δ per feature serves the normal (its δ/2 prefix), frame, descriptor
-    // and support; each slot is written by exactly one task.
+    // One radius query per feature serves the patch (patch_radius_factor·δ), the normal (its δ/2
+    // prefix), frame and support (the δ prefix); each slot is written by exactly one task.
+    const auto reach = static_cast<float>(config.descriptor.patch_radius_factor * delta);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 32),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                           std::vector<Neighbor> hits;
                           for (std::size_t k = range.begin(); k != range.end(); ++k) {
                               const std::uint32_t i =
                                   k < n_interest ? interest.points[k] : uniform[k - n_interest];
-                              tree.radius_search(scan.points[i], static_cast<float>(delta), hits);
+                              tree.radius_search(scan.points[i], reach, hits);
                               all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
                               all[k].kind =
                                   k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;

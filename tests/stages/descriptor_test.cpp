@@ -13,7 +13,8 @@ namespace {
 /// A feature of point 0 of `scan` with every other point as candidate neighbour.
 Feature feature_of(const Scan& scan, double delta, const DescriptorConfig& cfg = {}) {
     const KdTree tree(scan.points);
-    const auto hits = tree.radius_search(scan.points[0], static_cast<float>(delta));
+    const auto hits =
+        tree.radius_search(scan.points[0], static_cast<float>(cfg.patch_radius_factor * delta));
     return compute_feature(scan, 0, hits, delta, cfg);
 }
 
