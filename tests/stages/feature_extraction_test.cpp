@@ -153,9 +153,17 @@ TEST(FeatureExtraction, BitIdenticalOneVsFourThreads) {
     }
 }
 
-// DISABLED: measured 21 of 89 (24 %) distinctive copy-1 features matched at the right place,
-// below the 50 % this asks; the frames of edge and corner features do not yet repeat well
-// enough (see helper feat's report). Run with --gtest_also_run_disabled_tests.
+// DISABLED: 21 of 89 (24 %) distinctive copy-1 features match at the right place; 50 % is asked.
+// Measured causes (copy 2 sits 114.59 beams over, so its samples are shifted 0.59 beam):
+// (a) cover sampling: only 76 % of copy-1 features have a copy-2 feature within 3 cm of M·p
+//     (median 2.3 cm; uniform features 72 %), so the criterion cannot be met on cover points;
+// (b) interest points: copy-1 IPs mapped by M are within 1 / 2 / 3 cm of a copy-2 IP for
+//     17 / 54 / 75 % (78 % within 1 cm when the shift is a whole beam): not yet repeatable;
+// (c) descriptor: at the exact corresponding point the patch differs by 1.8 (median; with the
+//     true frame 1.2), more than the nearest-neighbour distance 1.6, mostly at silhouettes
+//     where cells flip between a height and −1; a whole-beam shift without noise gives 98 %.
+// The opt-in DescriptorConfig options (interpolated patch, weighted normals, √2·δ reach) raise
+// this to ~31 % (12 of 24 interest points). Run with --gtest_also_run_disabled_tests.
 TEST(FeatureExtraction, DISABLED_RecurrentObjectMatchesAtCorrespondingPlace) {
     // Two copies; copy 2 = copy 1 turned 1 rad about the sensor's vertical axis, so both are
     // seen alike, sampled by a different part of the beam grid.
