@@ -26,11 +26,16 @@ experiments:
     z_range: [-1.0, 2.2]
 
   # IV-C larger data sets.
+  # Not yet the whole sets: on all 31 (6) scans the first learning round needs more than the
+  # 24 GiB of the reference machine (the candidate's delta holds every changed word point; at
+  # 6 corridor scans it peaks at 1 GB and grows faster than the scan count), so the run was
+  # killed by the OOM killer. Until that delta is streamed, the runs use the first scans.
   - name: corridor_31
     section: "IV-C corridor, 31 scans"
     input: preset:corridor_31
     config: paper_corridor.yaml
     paper: corridor
+    max_scans: 8
     z_range: [-1.0, 2.2]
     quick: {max_scans: 3}
   - name: campus_360
@@ -38,6 +43,7 @@ experiments:
     input: preset:campus_360
     config: paper_outdoor.yaml
     paper: outdoor
+    max_scans: 2
     quick: {max_scans: 1}
 
   # Real scans (../shared/data/real).
