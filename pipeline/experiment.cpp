@@ -127,6 +127,14 @@ ExperimentFiles experiment_files(const std::filesystem::path& dir, const std::st
     return f;
 }
 
+bool same_config(const std::string& stored_yaml, const PipelineConfig& config) {
+    try {
+        return to_yaml(parse_config(stored_yaml, "stored config")) == to_yaml(config);
+    } catch (const std::runtime_error&) {
+        return false;  // a key that no longer exists: not the same settings
+    }
+}
+
 double model_runtime_s(const io::ModelFile& model) {
     for (const auto& [stage, s] : model.timings_s)
         if (stage == "total") return s;
@@ -148,7 +156,7 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
 
     if (std::filesystem::exists(result.files.model)) {
         io::ModelFile done = io::read_model_file(result.files.model.string());
-        if (done.config_yaml != to_yaml(config) || done.input_hash != io::dataset_hash(data))
+        if (!same_config(done.config_yaml, config) || done.input_hash != io::dataset_hash(data))
             throw std::runtime_error(
                 result.files.model.string() +
                 " exists but was made with another config or input; remove it or choose another "

@@ -73,6 +73,11 @@ struct ExperimentResult {
 ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path& dir,
                                 const std::filesystem::path& cache_dir, bool show_progress);
 
+/// Whether a config stored as YAML (a model file's) has the same effective settings as `config`:
+/// compared after parsing, so keys added to the config since the file was written (which take
+/// their defaults) do not count as a difference.
+bool same_config(const std::string& stored_yaml, const PipelineConfig& config);
+
 /// The run time of a model file: its "total" timing in seconds (0 if absent).
 double model_runtime_s(const io::ModelFile& model);
 

@@ -279,7 +279,7 @@ std::size_t write_sweep_report(const Sweep& sweep, const std::filesystem::path& 
             if (!std::filesystem::exists(model)) continue;
             row.file = io::read_model_file(model.string());
             // The config may differ only where encoding would change it, and sweeps learn.
-            if (row.file.config_yaml != to_yaml(p.config))
+            if (!same_config(row.file.config_yaml, p.config))
                 throw std::runtime_error(model.string() + " was made with another config than " +
                                          "point " + p.name + " of " + sweep.path.string());
             row.found = true;
