@@ -7,6 +7,7 @@
 
 #include <ctime>
 #include <filesystem>
+#include <stdexcept>
 
 #include "pipeline/paths.hpp"
 
@@ -47,6 +48,15 @@ std::string now_utc() {
     char buf[64];
     std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
     return buf;
+}
+
+YAML::Node load_yaml_file(const std::filesystem::path& path, const std::string& what) {
+    try {
+        return YAML::LoadFile(path.string());
+    } catch (const YAML::Exception& e) {
+        throw std::runtime_error(path.string() + ": not a readable YAML " + what + " (" +
+                                 e.what() + ")");
+    }
 }
 
 bool run_python_script(const std::string& name, const std::vector<std::string>& args) {

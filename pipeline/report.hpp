@@ -4,7 +4,10 @@
 // and the call into the plotting scripts.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,9 @@ std::string thousands(std::size_t n);
 
 /// "2026-12-16 04:29 UTC".
 std::string now_utc();
+
+/// Parses a YAML file; std::runtime_error "PATH: not a readable YAML WHAT (reason)" otherwise.
+YAML::Node load_yaml_file(const std::filesystem::path& path, const std::string& what);
 
 /// Runs scripts/NAME of the source tree with the Debian python3 (which has python3-matplotlib
 /// and python3-h5py; a python3 earlier on PATH, e.g. pyenv's, usually has not). Logs a warning

@@ -201,12 +201,7 @@ bool write_plots(const std::filesystem::path& out, const ReproduceRow& r) {
 }  // namespace
 
 Plan load_plan(const std::filesystem::path& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path.string());
-    } catch (const YAML::Exception& e) {
-        throw std::runtime_error(path.string() + ": not a readable YAML plan (" + e.what() + ")");
-    }
+    const YAML::Node root = load_yaml_file(path, "plan");
     Plan plan;
     plan.path = path;
     const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();

@@ -130,13 +130,7 @@ Experiment point_experiment(const Sweep& sweep, const SweepPoint& p) {
 }  // namespace
 
 Sweep load_sweep(const std::filesystem::path& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path.string());
-    } catch (const YAML::Exception& e) {
-        throw std::runtime_error(path.string() + ": not a readable YAML sweep file (" + e.what() +
-                                 ")");
-    }
+    const YAML::Node root = load_yaml_file(path, "sweep file");
     Sweep sweep;
     sweep.path = path;
     const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
