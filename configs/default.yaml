@@ -19,6 +19,7 @@ features:
     enabled: true
     threshold: 0.15
     max_kernel_px: 8
+    smooth_radius_factor: 0.0
   cover:
     radius_factor: 0.5
     min_support: 0

@@ -94,19 +94,51 @@ InterestPoints detect_interest_points(const Scan& scan,
     out.candidates = candidates.size();
 
     // A candidate is kept if it is the strongest within δ/2 (ties by index); every decision reads
-    // only the responses, so the slots can be filled in any order.
+    // only the strengths, so the slots can be filled in any order.
     std::vector<std::uint8_t> keep(candidates.size(), 0);
     const auto radius = static_cast<float>(0.5 * delta_m);
+    // What suppression compares: |response|, or its Gaussian mean over the candidate's 3-D
+    // neighbourhood. The pixel's own response jumps with where the beams happen to hit (the
+    // kernel spans two or three pixels at δ/2), so along an edge its maximum lands anywhere;
+    // the mean over a metric ball changes smoothly as the samples shift, and peaks where the
+    // structure does (at corners and ends of edges).
+    std::vector<float> strength(response.size());
+    for (std::size_t i = 0; i < response.size(); ++i) strength[i] = std::abs(response[i]);
+    if (config.smooth_radius_factor > 0.0) {
+        std::vector<float> smooth(response.size(), 0.0F);  // non-candidates never win
+        const double rho = config.smooth_radius_factor * delta_m;
+        const double inv_two_sigma2 = 1.0 / (0.5 * rho * rho);  // σ = ρ/2
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, candidates.size(), 64),
+            [&](const tbb::blocked_range<std::size_t>& range) {
+                std::vector<Neighbor> hits;
+                for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                    const std::uint32_t i = candidates[k];
+                    const float sign = response[i] > 0.0F ? 1.0F : -1.0F;
+                    tree.radius_search(scan.points[i], static_cast<float>(rho), hits);
+                    double sum = 0.0, weight = 0.0;
+                    for (const Neighbor& h : hits) {
+                        const double w =
+                            std::exp(-static_cast<double>(h.squared_dist) * inv_two_sigma2);
+                        // Only the candidate's sign counts: a ridge next to a valley is no peak.
+                        sum += w * static_cast<double>(std::max(0.0F, sign * response[h.index]));
+                        weight += w;
+                    }
+                    smooth[i] = static_cast<float>(sum / weight);  // i is among its hits
+                }
+            });
+        strength = std::move(smooth);
+    }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 64),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                           std::vector<Neighbor> hits;
                           for (std::size_t k = range.begin(); k != range.end(); ++k) {
                               const std::uint32_t i = candidates[k];
-                              const float a = std::abs(response[i]);
+                              const float a = strength[i];
                               tree.radius_search(scan.points[i], radius, hits);
                               bool best = true;
                               for (const Neighbor& h : hits) {
-                                  const float b = std::abs(response[h.index]);
+                                  const float b = strength[h.index];
                                   if (b > a || (b == a && h.index < i)) {
                                       best = false;
                                       break;

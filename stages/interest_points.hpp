@@ -18,16 +18,24 @@ struct InterestPointConfig {
     bool enabled = true;      ///< false = no interest points, the cover alone places features
     double threshold = 0.15;  ///< smallest |response| kept; the response lies in [−1, 1]; >= 0
     int max_kernel_px = 8;  ///< largest kernel half-width sampled, pixels; wider ones stride; >= 1
+    /// Suppression compares each candidate's response averaged over the points within this
+    /// fraction of δ (Gaussian weights, σ = half that radius; only responses of the candidate's
+    /// sign count), not the response of its pixel alone, so that interest points stay put when
+    /// the beams hit the structure a part of a beam apart; 0 = the pixel's own; 0..1.
+    double smooth_radius_factor = 0.0;
 
     template <class V>
     void visit(V& v) {
         v("enabled", enabled);
         v("threshold", threshold);
         v("max_kernel_px", max_kernel_px);
+        v("smooth_radius_factor", smooth_radius_factor);
     }
     void validate() const {
         if (!(threshold >= 0.0)) throw std::invalid_argument("threshold must be >= 0");
         if (max_kernel_px < 1) throw std::invalid_argument("max_kernel_px must be >= 1");
+        if (!(smooth_radius_factor >= 0.0 && smooth_radius_factor <= 1.0))
+            throw std::invalid_argument("smooth_radius_factor must be in [0, 1]");
     }
 };
 
@@ -49,7 +57,8 @@ std::vector<float> interest_responses(const RangeImage& image,
                                       std::size_t point_count);
 
 /// Detects interest points: |response| >= threshold, then non-maximum suppression in 3D: a
-/// candidate survives if no candidate within δ/2 has a larger |response| (ties: lower index).
+/// candidate survives if no point within δ/2 has a larger |response| (ties: lower index), or,
+/// with smooth_radius_factor > 0, no candidate within δ/2 a larger smoothed one.
 /// `tree` indexes scan.points. Deterministic and parallel.
 InterestPoints detect_interest_points(const Scan& scan,
                                       const RangeImage& image,
