@@ -35,6 +35,7 @@ features:
     coverage_fraction: 0.5
     weighted_normals: false
     patch_radius_factor: 1.0
+    normal_radius_factor: 0.5
 words:
   thin_to_epsilon: false
 model:

@@ -196,12 +196,12 @@ NormalEstimate estimate_normal(const PointCloud& points,
                                const Eigen::Vector3d& sensor_origin,
                                const DescriptorConfig& config) {
     NormalEstimate out;
-    const auto half = static_cast<float>(0.5 * delta_m);
+    const auto first = static_cast<float>(config.normal_radius_factor * delta_m);
     const auto full = static_cast<float>(delta_m);
     Eigen::Vector3d n;
     const Eigen::Vector3d view = sensor_origin - p.cast<double>();
-    // DESIGN.md, last section: δ/2, then δ, then the view direction.
-    if (pca_normal(points, p, within_delta, half * half, config.collinear_ratio,
+    // DESIGN.md, last section: δ/2 (normal_radius_factor), then δ, then the view direction.
+    if (pca_normal(points, p, within_delta, first * first, config.collinear_ratio,
                    config.weighted_normals, n)) {
         out.source = NormalSource::kPcaHalfDelta;
     } else if (pca_normal(points, p, within_delta, full * full, config.collinear_ratio,

@@ -46,6 +46,10 @@ struct DescriptorConfig {
     /// [−δ, δ]² square, 1 cuts them (and the in-plane reach of raised points) at the δ ball;
     /// 1..2. Normal, frame and support always use the points within δ.
     double patch_radius_factor = 1.0;
+    /// Radius of the first PCA rung of the normal, as a fraction of δ (DESIGN.md: 1/2). At
+    /// corners and edges, where interest points sit, a wider ball changes its balance of faces
+    /// less when the samples shift by part of a beam, so the normal turns less; 0.25..1.
+    double normal_radius_factor = 0.5;
 
     template <class V>
     void visit(V& v) {
@@ -60,6 +64,7 @@ struct DescriptorConfig {
         v("coverage_fraction", coverage_fraction);
         v("weighted_normals", weighted_normals);
         v("patch_radius_factor", patch_radius_factor);
+        v("normal_radius_factor", normal_radius_factor);
     }
     void validate() const {
         if (patch_size < 2 || patch_size > 64)
@@ -81,6 +86,8 @@ struct DescriptorConfig {
             throw std::invalid_argument("coverage_fraction must be in [0, 1]");
         if (!(patch_radius_factor >= 1.0 && patch_radius_factor <= 2.0))
             throw std::invalid_argument("patch_radius_factor must be in [1, 2]");
+        if (!(normal_radius_factor >= 0.25 && normal_radius_factor <= 1.0))
+            throw std::invalid_argument("normal_radius_factor must be in [0.25, 1]");
     }
 };
 
@@ -91,8 +98,9 @@ struct NormalEstimate {
 };
 
 /// Normal at point p of `points` from its neighbours within δ (sorted by distance, as
-/// KdTree::radius_search returns them): PCA within δ/2 if they hold ≥ 3 non-collinear points,
-/// else PCA within δ, else the direction toward the sensor. Oriented toward `sensor_origin`.
+/// KdTree::radius_search returns them): PCA within normal_radius_factor·δ (δ/2 by default) if
+/// they hold ≥ 3 non-collinear points, else PCA within δ, else the direction toward the sensor.
+/// Oriented toward `sensor_origin`.
 NormalEstimate estimate_normal(const PointCloud& points,
                                const Point3f& p,
                                std::span<const Neighbor> within_delta,
