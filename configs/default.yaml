@@ -19,6 +19,7 @@ features:
     enabled: true
     threshold: 0.15
     max_kernel_px: 8
+    smooth_radius_factor: 0.0
   cover:
     radius_factor: 0.5
     min_support: 0
@@ -34,6 +35,7 @@ features:
     coverage_fraction: 0.5
     weighted_normals: false
     patch_radius_factor: 1.0
+    normal_radius_factor: 0.5
 words:
   thin_to_epsilon: false
 model:
