@@ -16,6 +16,20 @@ namespace {
 std::uint32_t key_feature(std::uint64_t key) { return static_cast<std::uint32_t>(key >> 32); }
 std::uint32_t key_point(std::uint64_t key) { return static_cast<std::uint32_t>(key & 0xffffffffU); }
 
+// descriptor_squared_distance, the same terms in the same order, but it stops once the partial
+// sum reaches `bound` (a feature's current best): the terms are ≥ 0 and rounding is monotone, so
+// the full sum could not be < bound either. Sums below the bound are bit-identical to the full one.
+double bounded_squared_distance(std::span<const float> a, std::span<const float> b, double bound) {
+    if (a.size() != b.size()) return descriptor_squared_distance(a, b);  // throws
+    double s = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const double d = static_cast<double>(a[i]) - static_cast<double>(b[i]);
+        s += d * d;
+        if ((i & 7) == 7 && s >= bound) return s;
+    }
+    return s;
+}
+
 std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
     x ^= x >> 30;
     x *= 0xbf58476d1ce4e5b9ULL;
@@ -82,6 +96,11 @@ AlphabetLearner::AlphabetLearner(const Dataset& data,
         alphabet_ = *initial;
         for (const Word& w : alphabet_.words) word_points_ += w.points.size();
     }
+    // Blocks of up to 5 smallest search radii: large enough that one search serves many moved
+    // representatives, small enough that few of its points miss all of them (on the corridor
+    // scene 2^3..2^5 voxels were within 10 % of each other, 2^1 twice as slow).
+    while (block_bits_ < 8 && std::ldexp(epsilon_, block_bits_ + 1) <= 5.0 * bands_.finest_radius())
+        ++block_bits_;
     removed_.assign(features.size(), 0);
     full_recompute();
 }
@@ -98,6 +117,19 @@ Word AlphabetLearner::make_word(std::uint32_t feature) const {
                         settings_.words.thin_to_epsilon ? epsilon_ : 0.0);
 }
 
+// The voxel key (x, y, z with 21 bits each) with its bits regrouped as (x, y, z >> b)(x, y, z low b
+// bits): a bijection, so sorting by it keeps each voxel's entries together and puts the voxels of
+// one block of 2^b × 2^b × 2^b next to each other.
+std::uint64_t AlphabetLearner::block_order(std::uint64_t voxel) const {
+    const int b = block_bits_;
+    const std::uint64_t axis = (std::uint64_t{1} << 21) - 1;
+    const std::uint64_t low = (std::uint64_t{1} << b) - 1;
+    const std::uint64_t x = (voxel >> 42) & axis, y = (voxel >> 21) & axis, z = voxel & axis;
+    const int hb = 21 - b;
+    const std::uint64_t high = (((x >> b) << hb | (y >> b)) << hb) | (z >> b);
+    return (high << (3 * b)) | ((x & low) << (2 * b)) | ((y & low) << b) | (z & low);
+}
+
 void AlphabetLearner::require_unreduced() const {
     if (any_removed_)
         throw std::logic_error("alphabet learning after instance reduction is not supported");
@@ -109,10 +141,11 @@ std::vector<AlphabetLearner::Change> AlphabetLearner::candidate_changes(
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, features_.size(), 256),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t f = r.begin(); f != r.end(); ++f)
-                              d2[f] = descriptor_squared_distance(features_[f].descriptor,
-                                                                  word.descriptor);
+                              d2[f] = bounded_squared_distance(features_[f].descriptor,
+                                                               word.descriptor, best_d2_[f]);
                       });
-    // The candidate gets the next word index, so a tie keeps the feature's current (lower) word,
+    // Only d2[f] < best_d2_[f] matters (and is exact); larger sums may be cut short. The
+    // candidate gets the next word index, so a tie keeps the feature's current (lower) word,
     // exactly as assign_words decides.
     const auto id = static_cast<std::uint32_t>(alphabet_.words.size());
     std::vector<Change> changes;
@@ -150,10 +183,14 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
                     const Word& w = word_of(word_id, candidate);
                     for (std::size_t p = 0; p < w.points.size(); ++p) {
                         const Point3f pos = place(T, w.points[p]);
+                        const std::uint64_t voxel = voxel_key(pos, epsilon_);
                         delta.entries[e++] = {
-                            voxel_key(pos, epsilon_),
-                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)), pos,
-                            word_id, add};
+                            block_order(voxel),
+                            voxel,
+                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)),
+                            pos,
+                            word_id,
+                            add};
                     }
                 };
                 if (instance_word_[ch.feature] != kNoWord) emit(instance_word_[ch.feature], false);
@@ -163,7 +200,7 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
     // A total order, so the parallel sort gives the same sequence whatever the thread count.
     tbb::parallel_sort(delta.entries.begin(), delta.entries.end(),
                        [](const Entry& a, const Entry& b) {
-                           if (a.voxel != b.voxel) return a.voxel < b.voxel;
+                           if (a.order != b.order) return a.order < b.order;
                            if (a.add != b.add) return b.add;
                            return a.key < b.key;
                        });
@@ -171,8 +208,8 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
     // 2. Per touched voxel: the new representative (smallest remaining contributor key). Chunks
     // of whole voxels run in parallel; their outputs are joined in chunk order.
     struct Moved {  // a representative that leaves, joins or moves within one voxel
-        Point3f from, to;
-        bool has_from, has_to;
+        RepresentativeMove move;
+        std::uint64_t block;
     };
     std::vector<std::size_t> cuts{0};
     const std::size_t n_entries = delta.entries.size();
@@ -238,7 +275,8 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
                 old_has != g.has_rep || (old_has && (old_keys.front() != g.rep_key || from_add));
             if (changed)
                 moved.push_back(
-                    {old_has ? vox->rep : Point3f::Zero(), g.rep_position, old_has, g.has_rep});
+                    {{old_has ? vox->rep : Point3f::Zero(), g.rep_position, old_has, g.has_rep},
+                     delta.entries[b].order >> (3 * block_bits_)});
             chunk_dm[ci] += (g.has_rep ? 1 : 0) - (old_has ? 1 : 0);
             groups.push_back(g);
             b = e;
@@ -253,14 +291,22 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
 
     // 3. ΔQ_i of the data points near moved representatives: exact integer sums, so neither the
     // chunking nor the order of accumulation changes the result.
-    const std::size_t per_chunk = 256;
-    const std::size_t n_gather = (moved.size() + per_chunk - 1) / per_chunk;
+    // One search per block of voxels (runs of equal `block`, contiguous by the sort order).
+    std::vector<std::size_t> runs{0};
+    for (std::size_t i = 1; i <= moved.size(); ++i)
+        if (i == moved.size() || moved[i].block != moved[i - 1].block) runs.push_back(i);
+    const std::size_t n_runs = runs.size() - 1;
+    const std::size_t per_chunk = 16;
+    const std::size_t n_gather = (n_runs + per_chunk - 1) / per_chunk;
     std::vector<std::vector<std::pair<std::uint32_t, std::int64_t>>> pairs(n_gather);
     tbb::parallel_for(std::size_t{0}, n_gather, [&](std::size_t ci) {
-        const std::size_t end = std::min(moved.size(), (ci + 1) * per_chunk);
-        for (std::size_t i = ci * per_chunk; i < end; ++i)
-            bands_.gather_move(moved[i].has_from ? &moved[i].from : nullptr,
-                               moved[i].has_to ? &moved[i].to : nullptr, pairs[ci]);
+        std::vector<RepresentativeMove> run;
+        const std::size_t end = std::min(n_runs, (ci + 1) * per_chunk);
+        for (std::size_t r = ci * per_chunk; r < end; ++r) {
+            run.clear();
+            for (std::size_t i = runs[r]; i < runs[r + 1]; ++i) run.push_back(moved[i].move);
+            bands_.gather_moves(run, pairs[ci]);
+        }
     });
     std::vector<std::int64_t> acc(q_.size(), 0);
     std::vector<std::uint32_t> touched;

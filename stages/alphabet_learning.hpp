@@ -127,6 +127,7 @@ private:
         std::uint32_t new_word;  // kNoWord = remove; alphabet size = the candidate
     };
     struct Entry {
+        std::uint64_t order;  // block_order(voxel): sorts voxels block by block
         std::uint64_t voxel;
         std::uint64_t key;
         Point3f position;
@@ -156,6 +157,7 @@ private:
     };
 
     const Word& word_of(std::uint32_t id, const Word* candidate) const;
+    std::uint64_t block_order(std::uint64_t voxel) const;
     Delta compute_delta(std::vector<Change> changes, const Word* candidate) const;
     double log_likelihood_at(std::size_t m,
                              std::span<const std::pair<std::uint32_t, std::int64_t>> dq) const;
@@ -174,6 +176,7 @@ private:
     LikelihoodConstants constants_;
     SigmaBands bands_;
     double epsilon_ = 0.0;
+    int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the ΔQ searches
 
     Alphabet alphabet_;
     std::vector<std::uint32_t> accepted_;
