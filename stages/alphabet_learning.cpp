@@ -7,6 +7,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -282,10 +283,21 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
             b = e;
         }
     });
+    // Joined with exact reservations, each chunk freed once copied, so the peak is not twice the
+    // groups of a candidate that touches most voxels.
+    std::size_t n_groups = 0, n_moved = 0;
+    for (std::size_t ci = 0; ci < n_chunks; ++ci) {
+        n_groups += chunk_groups[ci].size();
+        n_moved += chunk_moved[ci].size();
+    }
+    delta.groups.reserve(n_groups);
     std::vector<Moved> moved;
+    moved.reserve(n_moved);
     for (std::size_t ci = 0; ci < n_chunks; ++ci) {
         delta.groups.insert(delta.groups.end(), chunk_groups[ci].begin(), chunk_groups[ci].end());
         moved.insert(moved.end(), chunk_moved[ci].begin(), chunk_moved[ci].end());
+        std::vector<Group>().swap(chunk_groups[ci]);
+        std::vector<Moved>().swap(chunk_moved[ci]);
         delta.delta_m += chunk_dm[ci];
     }
 
@@ -298,28 +310,25 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
     const std::size_t n_runs = runs.size() - 1;
     const std::size_t per_chunk = 16;
     const std::size_t n_gather = (n_runs + per_chunk - 1) / per_chunk;
-    std::vector<std::vector<std::pair<std::uint32_t, std::int64_t>>> pairs(n_gather);
+    // Each chunk folds its (point, weight) pairs into acc as soon as it has them, so memory stays
+    // bounded by the chunks in flight even when a candidate moves every representative (the
+    // first words of a large data set): keeping all pairs until the end took tens of GB on the
+    // 31-scan corridor. Integer sums: atomic adds in any order give the same acc.
+    std::vector<std::int64_t> acc(q_.size(), 0);
     tbb::parallel_for(std::size_t{0}, n_gather, [&](std::size_t ci) {
         std::vector<RepresentativeMove> run;
+        std::vector<std::pair<std::uint32_t, std::int64_t>> pairs;
         const std::size_t end = std::min(n_runs, (ci + 1) * per_chunk);
         for (std::size_t r = ci * per_chunk; r < end; ++r) {
             run.clear();
             for (std::size_t i = runs[r]; i < runs[r + 1]; ++i) run.push_back(moved[i].move);
-            bands_.gather_moves(run, pairs[ci]);
+            bands_.gather_moves(run, pairs);
         }
+        for (const auto& [i, w] : pairs)
+            std::atomic_ref<std::int64_t>(acc[i]).fetch_add(w, std::memory_order_relaxed);
     });
-    std::vector<std::int64_t> acc(q_.size(), 0);
-    std::vector<std::uint32_t> touched;
-    for (const auto& v : pairs)
-        for (const auto& [i, w] : v) {
-            if (acc[i] == 0)
-                touched.push_back(i);  // may repeat if a sum returns to 0: deduped below
-            acc[i] += w;
-        }
-    std::sort(touched.begin(), touched.end());
-    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-    for (std::uint32_t i : touched)
-        if (acc[i] != 0) delta.dq.emplace_back(i, acc[i]);
+    for (std::size_t i = 0; i < acc.size(); ++i)
+        if (acc[i] != 0) delta.dq.emplace_back(static_cast<std::uint32_t>(i), acc[i]);
     return delta;
 }
 
