@@ -26,10 +26,9 @@ experiments:
     z_range: [-1.0, 2.2]
 
   # IV-C larger data sets.
-  # Not yet the whole sets: on all 31 (6) scans the first learning round needs more than the
-  # 24 GiB of the reference machine (the candidate's delta holds every changed word point; at
-  # 6 corridor scans it peaks at 1 GB and grows faster than the scan count), so the run was
-  # killed by the OOM killer. Until that delta is streamed, the runs use the first scans.
+  # corridor_31 on its first 8 scans: on all 31 the first learning rounds were OOM-killed at
+  # 22 GB before the delta was streamed; now the first candidate alone takes 165 s and peaks at
+  # 10.5 GB, and a full 500-candidate run has not been tried yet (8 scans take 12.5 min).
   - name: corridor_31
     section: "IV-C corridor, 31 scans"
     input: preset:corridor_31
@@ -43,7 +42,6 @@ experiments:
     input: preset:campus_360
     config: paper_outdoor.yaml
     paper: outdoor
-    max_scans: 2
     quick: {max_scans: 1}
 
   # Real scans (../shared/data/real).
