@@ -6,3 +6,7 @@ run min_support_20 --set features.cover.min_support=20
 run mdl --set likelihood.criterion=mdl
 run hold_m_fixed --set reduction.hold_m_fixed=true
 run delta_020 --set features.delta_m=0.20
+# 2026-12-16: the feature options of configs/option_recurrent_features.yaml (merged into one
+# config with real_pcl_room.yaml, since --config takes one file)
+cat $C/real_pcl_room.yaml $C/option_recurrent_features.yaml | grep -v '^#' > /tmp/room_recurrent.yaml
+$B learn --quiet --config /tmp/room_recurrent.yaml --input $IN --out recurrent_features.h5 && $B evaluate --model recurrent_features.h5 --input $IN --json > recurrent_features.json
