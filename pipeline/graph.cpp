@@ -104,7 +104,7 @@ public:
             return RoundMsg{};
         });
         flow::function_node<DoneMsg, DoneMsg> reduce(g, flow::serial, [&](const DoneMsg& d) {
-            detail::reduce(*learner_, config_, result_);
+            detail::reduce(*learner_, config_, options_, result_);
             return d;
         });
         flow::function_node<DoneMsg, DoneMsg> finish(g, flow::serial, [&](const DoneMsg& d) {

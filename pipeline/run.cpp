@@ -47,11 +47,16 @@ void add_timing(RunResult& result, const std::string& stage, double seconds) {
     result.file.timings_s.emplace_back(stage, seconds);
 }
 
-void reduce(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result) {
+void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,
+            RunResult& result) {
     if (!config.reduction.enabled) return;
     const auto t0 = std::chrono::steady_clock::now();
     io::ModelFile& f = result.file;
-    f.reduction = reduce_instances(learner, config.reduction);
+    // Sequential and long on large sets (one decision per instance): it shows its progress.
+    Progress progress("reduce", learner.current().instances, options.show_progress);
+    f.reduction = reduce_instances(learner, config.reduction,
+                                   [&](std::size_t done, std::size_t) { progress.update(done); });
+    progress.finish();
     f.has_reduction = true;
     spdlog::info("instance reduction: |M| {} -> {} ({} removed), ln L {:.6g} -> {:.6g}, "
                  "covered points {} -> {}",

@@ -48,7 +48,8 @@ namespace detail {
 RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
                                 std::size_t candidates);
 /// Instance reduction (if enabled) into result.file; logs the before/after counts.
-void reduce(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result);
+void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,
+            RunResult& result);
 /// Metrics and the model file contents from a learner after learning and reduction.
 void finish(const AlphabetLearner& learner, const Dataset& data, const PipelineConfig& config,
             const RunOptions& options, std::vector<RoundRecord> history, RunResult& result);

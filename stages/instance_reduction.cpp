@@ -8,7 +8,8 @@
 
 namespace recur3d {
 
-ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig& config) {
+ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig& config,
+                                 const std::function<void(std::size_t, std::size_t)>& on_progress) {
     ReductionReport report;
     const BicTerms before = learner.current();
     report.instances_before = before.instances;
@@ -35,6 +36,8 @@ ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig
     for (std::size_t w : order) {
         for (std::uint32_t f : occurrences[w]) {
             ++report.evaluated;
+            if (on_progress && report.evaluated % 1024 == 0)
+                on_progress(report.evaluated, before.instances);
             const auto effect = learner.evaluate_removal(f);
             const double after =
                 config.hold_m_fixed ? effect.log_likelihood_fixed_m : effect.log_likelihood;
@@ -44,6 +47,7 @@ ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig
             }
         }
     }
+    if (on_progress) on_progress(report.evaluated, before.instances);
     const BicTerms after = learner.current();
     report.instances_after = after.instances;
     report.reconstruction_after = after.reconstruction_size;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 
 #include "stages/alphabet_learning.hpp"
 
@@ -45,6 +46,9 @@ struct ReductionReport {
 /// word's instances in feature order; removes an instance when ln L does not decrease (with M
 /// held fixed if configured). Never touches the alphabet. Sequential: each decision sees the
 /// previous removals. After this the learner accepts no more candidates.
-ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig& config);
+/// `on_progress(evaluated, total)`, if given, is called every 1024 decisions and at the end.
+ReductionReport reduce_instances(
+    AlphabetLearner& learner, const ReductionConfig& config,
+    const std::function<void(std::size_t, std::size_t)>& on_progress = {});
 
 }  // namespace recur3d
