@@ -1,6 +1,7 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "stages/alphabet_learning.hpp"
+#include "stages/hash.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -31,20 +32,12 @@ double bounded_squared_distance(std::span<const float> a, std::span<const float>
     return s;
 }
 
-std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ULL;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-}
-
 }  // namespace
 
 std::uint32_t AlphabetLearner::VoxelMap::find(std::uint64_t key) const {
     if (keys_.empty()) return kNoWord;
     const std::size_t mask = keys_.size() - 1;
-    for (std::size_t i = mix(key) & mask;; i = (i + 1) & mask) {
+    for (std::size_t i = mix64(key) & mask;; i = (i + 1) & mask) {
         if (keys_[i] == key) return slots_[i];
         if (keys_[i] == kEmpty) return kNoWord;
     }
@@ -61,7 +54,7 @@ void AlphabetLearner::VoxelMap::insert(std::uint64_t key, std::uint32_t slot) {
             if (old_keys[i] != kEmpty) insert(old_keys[i], old_slots[i]);
     }
     const std::size_t mask = keys_.size() - 1;
-    std::size_t i = mix(key) & mask;
+    std::size_t i = mix64(key) & mask;
     while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
     if (keys_[i] == kEmpty) ++size_;
     keys_[i] = key;

@@ -1,6 +1,7 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "stages/likelihood.hpp"
+#include "stages/hash.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -102,14 +103,6 @@ LikelihoodConstants likelihood_constants(std::span<const double> sigmas,
 
 namespace {
 
-std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ULL;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-}
-
 constexpr double kCellLimit = 1048575.0;  // 2^20 − 1 cells either side of the origin per axis
 
 // Cell coordinate of x in cells of edge `size`: floor, clamped so that it packs in 21 bits.
@@ -146,19 +139,19 @@ std::uint64_t& SigmaBands::CellMap::operator[](std::uint64_t key) {
         *this = std::move(bigger);
     }
     const std::size_t mask = keys_.size() - 1;
-    std::size_t i = mix(key) & mask;
+    std::size_t i = mix64(key) & mask;
     while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
     if (keys_[i] == kEmpty) {
         keys_[i] = key;
         ++size_;
-        const std::uint64_t bit = (mix(key) >> 32) & (64 * filter_.size() - 1);
+        const std::uint64_t bit = (mix64(key) >> 32) & (64 * filter_.size() - 1);
         filter_[bit >> 6] |= std::uint64_t{1} << (bit & 63);
     }
     return values_[i];
 }
 
 const std::uint64_t* SigmaBands::CellMap::find(std::uint64_t key) const {
-    const std::uint64_t h = mix(key);
+    const std::uint64_t h = mix64(key);
     const std::uint64_t bit = (h >> 32) & (64 * filter_.size() - 1);
     if (!(filter_[bit >> 6] & (std::uint64_t{1} << (bit & 63)))) return nullptr;
     const std::size_t mask = keys_.size() - 1;
