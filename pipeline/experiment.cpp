@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <memory>
 #include <stdexcept>
 
@@ -44,9 +43,8 @@ void write_picture(const std::filesystem::path& path, const Image& image) {
 // PLY, reconstruction and original pictures, word gallery. Written before the model file, so
 // that a model file on disk always comes with its pictures.
 void write_views(const Experiment& e, const ExperimentFiles& files, const io::ModelFile& file,
-                 const Reconstruction& r, const Dataset& data) {
+                 const Reconstruction& r, const Dataset& data, const PipelineConfig& config) {
     const DataCloud cloud(data);
-    const PipelineConfig config = model_config(file, files.model.string());
     const auto sigmas = compute_sigmas(data, config.likelihood);
     // Black = data points that no R̂ point explains within one beam spacing (2σ_i).
     const PointCloud uncovered = uncovered_points(cloud.points(), sigmas, r.points, 2.0);
@@ -180,7 +178,6 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
             resume = std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
             check_checkpoint_matches(*resume, options.checkpoints.path, config, data);
             options.checkpoints.resume = resume.get();
-            result.resumed = true;
             spdlog::info("{}: resuming from {}", e.name, options.checkpoints.path);
         }
         install_interrupt_handlers();
@@ -191,7 +188,7 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
                  alphabet ? fmt::format(", alphabet of {} words", alphabet->words.size())
                           : fmt::format(", {} candidates", config.learning.max_candidates));
     RunResult run = run_graph(data, config, options);
-    if (e.pictures) write_views(e, result.files, run.file, run.reconstruction, data);
+    if (e.pictures) write_views(e, result.files, run.file, run.reconstruction, data, config);
     io::write_model_file(result.files.model.string(), run.file);
     if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
     const Metrics& m = run.file.metrics;

@@ -63,7 +63,6 @@ struct ExperimentResult {
     ExperimentFiles files;
     std::string data_path;  ///< the data set that was modelled (cache file for presets)
     bool reused = false;    ///< the model file was there already and matched: nothing was rerun
-    bool resumed = false;   ///< learning continued from a checkpoint
 };
 
 /// Runs the experiment into `dir` (created), or reuses a finished one. A model file that exists

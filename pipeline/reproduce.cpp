@@ -302,7 +302,6 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
                      entry.section);
         row.result = run_experiment(e, options.out, options.out / "data", options.show_progress);
         models[entry.name] = row.result.files.model;
-        if (row.result.reused) row.note = "finished in an earlier run";
         if (options.plots) write_plots(options.out, row);
         rows.push_back(std::move(row));
         const double elapsed =

@@ -71,7 +71,7 @@ struct ReproduceOptions {
 struct ReproduceRow {
     PlanEntry entry;
     bool skipped = false;
-    std::string note;         ///< why it was skipped, or what it reused
+    std::string note;         ///< why it was skipped
     ExperimentResult result;  ///< valid unless skipped
     std::size_t max_scans = 0;  ///< scans used if cut (quick runs), 0 = all
 };
