@@ -26,15 +26,11 @@ experiments:
     z_range: [-1.0, 2.2]
 
   # IV-C larger data sets.
-  # corridor_31 on its first 8 scans: on all 31 the first learning rounds were OOM-killed at
-  # 22 GB before the delta was streamed; now the first candidate alone takes 165 s and peaks at
-  # 10.5 GB, and a full 500-candidate run has not been tried yet (8 scans take 12.5 min).
   - name: corridor_31
     section: "IV-C corridor, 31 scans"
     input: preset:corridor_31
     config: paper_corridor.yaml
     paper: corridor
-    max_scans: 8
     z_range: [-1.0, 2.2]
     quick: {max_scans: 3}
   - name: campus_360
