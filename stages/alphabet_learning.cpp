@@ -108,7 +108,8 @@ Word AlphabetLearner::make_word(std::uint32_t feature) const {
         throw std::out_of_range("candidate feature " + std::to_string(feature) + " of " +
                                 std::to_string(features_.size()));
     return extract_word(cloud_, features_, feature, settings_.delta_m,
-                        settings_.words.thin_to_epsilon ? epsilon_ : 0.0);
+                        settings_.words.thin_to_epsilon ? epsilon_ : 0.0,
+                        settings_.words.smooth_radius_factor * settings_.delta_m);
 }
 
 // The voxel key (x, y, z with 21 bits each) with its bits regrouped as (x, y, z >> b)(x, y, z low b
@@ -127,6 +128,8 @@ std::uint64_t AlphabetLearner::block_order(std::uint64_t voxel) const {
 void AlphabetLearner::require_unreduced() const {
     if (any_removed_)
         throw std::logic_error("alphabet learning after instance reduction is not supported");
+    if (!poses_.empty())
+        throw std::logic_error("alphabet learning after pose refinement is not supported");
 }
 
 std::vector<AlphabetLearner::Change> AlphabetLearner::candidate_changes(
@@ -171,7 +174,7 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
         [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t c = r.begin(); c != r.end(); ++c) {
                 const Change& ch = delta.changes[c];
-                const Eigen::Isometry3d& T = features_[ch.feature].T_world_feature;
+                const Eigen::Isometry3d& T = instance_pose(ch.feature);
                 std::size_t e = offset[c];
                 const auto emit = [&](std::uint32_t word_id, bool add) {
                     const Word& w = word_of(word_id, candidate);
@@ -252,7 +255,7 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
                     const std::uint32_t f = key_feature(g.rep_key);
                     g.rep_word = instance_word_[f];
                     g.rep_position =
-                        place(features_[f].T_world_feature,
+                        place(instance_pose(f),
                               alphabet_.words[g.rep_word].points[key_point(g.rep_key)]);
                 }
             } else if (mid < e) {
@@ -303,20 +306,44 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
     const std::size_t n_runs = runs.size() - 1;
     const std::size_t per_chunk = 16;
     const std::size_t n_gather = (n_runs + per_chunk - 1) / per_chunk;
-    // Each chunk folds its (point, weight) pairs into acc as soon as it has them, so memory stays
-    // bounded by the chunks in flight even when a candidate moves every representative (the
-    // first words of a large data set): keeping all pairs until the end took tens of GB on the
-    // 31-scan corridor. Integer sums: atomic adds in any order give the same acc.
-    std::vector<std::int64_t> acc(q_.size(), 0);
-    tbb::parallel_for(std::size_t{0}, n_gather, [&](std::size_t ci) {
+    const auto gather_chunk = [&](std::size_t ci,
+                                  std::vector<std::pair<std::uint32_t, std::int64_t>>& pairs) {
         std::vector<RepresentativeMove> run;
-        std::vector<std::pair<std::uint32_t, std::int64_t>> pairs;
         const std::size_t end = std::min(n_runs, (ci + 1) * per_chunk);
         for (std::size_t r = ci * per_chunk; r < end; ++r) {
             run.clear();
             for (std::size_t i = runs[r]; i < runs[r + 1]; ++i) run.push_back(moved[i].move);
             bands_.gather_moves(run, pairs);
         }
+    };
+    // Integer sums: any grouping and order of the additions gives the same ΔQ.
+    if (moved.size() * 64 < q_.size()) {
+        // Few moves (instance reduction, most later candidates): the pairs, sorted by point and
+        // summed, instead of a pass over all N points.
+        std::vector<std::vector<std::pair<std::uint32_t, std::int64_t>>> chunk_pairs(n_gather);
+        tbb::parallel_for(std::size_t{0}, n_gather,
+                          [&](std::size_t ci) { gather_chunk(ci, chunk_pairs[ci]); });
+        std::vector<std::pair<std::uint32_t, std::int64_t>> pairs;
+        for (const auto& c : chunk_pairs) pairs.insert(pairs.end(), c.begin(), c.end());
+        std::sort(pairs.begin(), pairs.end(),
+                  [](const auto& x, const auto& y) { return x.first < y.first; });
+        for (std::size_t k = 0; k < pairs.size();) {
+            std::int64_t sum = 0;
+            std::size_t e = k;
+            while (e < pairs.size() && pairs[e].first == pairs[k].first) sum += pairs[e++].second;
+            if (sum != 0) delta.dq.emplace_back(pairs[k].first, sum);
+            k = e;
+        }
+        return delta;
+    }
+    // Many moves: each chunk folds its pairs into acc as soon as it has them, so memory stays
+    // bounded by the chunks in flight even when a candidate moves every representative (the
+    // first words of a large data set): keeping all pairs until the end took tens of GB on the
+    // 31-scan corridor.
+    std::vector<std::int64_t> acc(q_.size(), 0);
+    tbb::parallel_for(std::size_t{0}, n_gather, [&](std::size_t ci) {
+        std::vector<std::pair<std::uint32_t, std::int64_t>> pairs;
+        gather_chunk(ci, pairs);
         for (const auto& [i, w] : pairs)
             std::atomic_ref<std::int64_t>(acc[i]).fetch_add(w, std::memory_order_relaxed);
     });
@@ -332,9 +359,7 @@ double AlphabetLearner::log_likelihood_at(
     std::size_t m, std::span<const std::pair<std::uint32_t, std::int64_t>> dq) const {
     if (m == 0) return constants_.floor_log_sum;
     const double t = std::log(static_cast<double>(m));
-    const auto j = static_cast<std::size_t>(
-        std::upper_bound(sorted_u_.begin(), sorted_u_.end(), t) - sorted_u_.begin());
-    const double tail = suffix_[j] - static_cast<double>(sorted_u_.size() - j) * t;
+    const double tail = excess_.tail(t);
     double diff = 0.0;
     for (const auto& [i, d] : dq) {
         const double u_old = point_excess(q_[i], constants_.c0);
@@ -415,6 +440,15 @@ BicTerms AlphabetLearner::remove_instance(std::uint32_t feature) {
     return current();
 }
 
+BicTerms AlphabetLearner::set_instance_poses(std::vector<Eigen::Isometry3d> poses) {
+    if (poses.size() != features_.size())
+        throw std::invalid_argument("set_instance_poses: " + std::to_string(poses.size()) +
+                                    " poses for " + std::to_string(features_.size()) + " features");
+    poses_ = std::move(poses);
+    full_recompute();
+    return current();
+}
+
 void AlphabetLearner::apply(const Delta& delta) {
     for (const Change& c : delta.changes) instance_word_[c.feature] = c.new_word;
     for (const Group& g : delta.groups) {
@@ -456,15 +490,14 @@ void AlphabetLearner::apply(const Delta& delta) {
 }
 
 void AlphabetLearner::rebuild_excess_table() {
-    sorted_u_.clear();
+    std::vector<double> u;
     for (std::int64_t q : q_)
-        if (q > 0) sorted_u_.push_back(point_excess(q, constants_.c0));
-    std::sort(sorted_u_.begin(), sorted_u_.end());
-    suffix_.assign(sorted_u_.size() + 1, 0.0);
-    for (std::size_t j = sorted_u_.size(); j-- > 0;) suffix_[j] = suffix_[j + 1] + sorted_u_[j];
+        if (q > 0) u.push_back(point_excess(q, constants_.c0));
+    excess_.assign(std::move(u));
 }
 
-// O(N) merge instead of a re-sort: instance reduction applies thousands of small changes.
+// Only the changed points' excesses leave and join the table: instance reduction applies
+// thousands of small changes.
 void AlphabetLearner::update_excess_table(
     std::span<const std::pair<std::uint32_t, std::int64_t>> dq,
     std::span<const std::int64_t> old_q) {
@@ -475,16 +508,7 @@ void AlphabetLearner::update_excess_table(
         const std::int64_t now = q_[dq[k].first];
         if (now > 0) added.push_back(point_excess(now, constants_.c0));
     }
-    std::sort(gone.begin(), gone.end());
-    std::sort(added.begin(), added.end());
-    std::vector<double> kept;
-    kept.reserve(sorted_u_.size() - gone.size());
-    std::set_difference(sorted_u_.begin(), sorted_u_.end(), gone.begin(), gone.end(),
-                        std::back_inserter(kept));
-    sorted_u_.clear();
-    std::merge(kept.begin(), kept.end(), added.begin(), added.end(), std::back_inserter(sorted_u_));
-    suffix_.assign(sorted_u_.size() + 1, 0.0);
-    for (std::size_t j = sorted_u_.size(); j-- > 0;) suffix_[j] = suffix_[j + 1] + sorted_u_[j];
+    excess_.update(std::move(gone), std::move(added));
 }
 
 BicTerms AlphabetLearner::full_recompute() {
@@ -513,7 +537,7 @@ BicTerms AlphabetLearner::full_recompute() {
         const auto& pts = alphabet_.words[w].points;
         for (std::size_t p = 0; p < pts.size(); ++p)
             items.push_back(
-                {voxel_key(place(features_[f].T_world_feature, pts[p]), epsilon_),
+                {voxel_key(place(instance_pose(static_cast<std::uint32_t>(f)), pts[p]), epsilon_),
                  contributor_key(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(p))});
     }
     tbb::parallel_sort(items.begin(), items.end(), [](const Item& x, const Item& y) {
@@ -529,7 +553,7 @@ BicTerms AlphabetLearner::full_recompute() {
             v.keys.push_back(items[e++].key);
         const std::uint32_t f = key_feature(v.keys.front());
         v.word = instance_word_[f];
-        v.rep = place(features_[f].T_world_feature,
+        v.rep = place(instance_pose(f),
                       alphabet_.words[v.word].points[key_point(v.keys.front())]);
         reps.push_back(v.rep);
         voxel_index_.insert(items[b].voxel, static_cast<std::uint32_t>(voxels_.size()));
@@ -548,7 +572,8 @@ Model AlphabetLearner::model() const {
     for (std::size_t f = 0; f < features_.size(); ++f)
         if (instance_word_[f] != kNoWord)
             m.instances.push_back(
-                {instance_word_[f], features_[f].T_world_feature, static_cast<std::uint32_t>(f)});
+                {instance_word_[f], instance_pose(static_cast<std::uint32_t>(f)),
+                 static_cast<std::uint32_t>(f)});
     return m;
 }
 
@@ -578,8 +603,7 @@ std::size_t AlphabetLearner::covered_points() const {
 std::size_t AlphabetLearner::explained_points() const {
     if (occupied_ == 0) return 0;
     const double t = std::log(static_cast<double>(occupied_));
-    return static_cast<std::size_t>(sorted_u_.end() -
-                                    std::upper_bound(sorted_u_.begin(), sorted_u_.end(), t));
+    return excess_.count_above(t);
 }
 
 }  // namespace recur3d

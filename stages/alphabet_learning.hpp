@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stages/data_cloud.hpp"
+#include "stages/excess_table.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/model.hpp"
 #include "stages/reconstruction.hpp"
@@ -68,7 +69,8 @@ public:
     BicTerms current() const;
 
     /// BIC terms of A ∪ {c} for each candidate feature c, slot i for candidate i; parallel over
-    /// candidates, state unchanged. Throws std::logic_error after instance removals.
+    /// candidates, state unchanged. Throws std::logic_error after instance removals or
+    /// set_instance_poses.
     std::vector<BicTerms> evaluate(std::span<const std::uint32_t> candidate_features) const;
 
     /// The same for one candidate by full recomputation (assign_words, reconstruct,
@@ -92,6 +94,16 @@ public:
     RemovalEffect evaluate_removal(std::uint32_t feature) const;
     /// Removes the instance of `feature` from the model (the alphabet stays); returns current().
     BicTerms remove_instance(std::uint32_t feature);
+
+    /// Places every instance at poses[f] instead of its feature's frame (pose refinement;
+    /// one pose per feature, those without an instance ignored) and rebuilds the state; returns
+    /// current(). After this the learner accepts no more candidates: a candidate's word would
+    /// need its own fitted poses.
+    BicTerms set_instance_poses(std::vector<Eigen::Isometry3d> poses);
+    /// Where feature f's instance is placed: its frame, or the pose set_instance_poses gave.
+    const Eigen::Isometry3d& instance_pose(std::uint32_t feature) const {
+        return poses_.empty() ? features_[feature].T_world_feature : poses_[feature];
+    }
 
     /// Whether feature f currently has an instance.
     bool has_instance(std::uint32_t feature) const { return instance_word_[feature] != kNoWord; }
@@ -186,6 +198,7 @@ private:
     std::vector<std::uint32_t> instance_word_;
     std::vector<std::uint8_t> removed_;
     bool any_removed_ = false;
+    std::vector<Eigen::Isometry3d> poses_;  // empty: every instance at its feature's frame
     std::size_t instances_ = 0;
 
     /// Open-addressing voxel key → slot map (std::unordered_map was a third of compute_delta).
@@ -211,8 +224,7 @@ private:
     std::size_t occupied_ = 0;  // M = |R̂|
 
     std::vector<std::int64_t> q_;
-    std::vector<double> sorted_u_;  // u_i = ln Q_i + c0 of the points with Q_i > 0, ascending
-    std::vector<double> suffix_;    // suffix_[j] = Σ_{l ≥ j} sorted_u_[l]
+    ExcessTable excess_;  // u_i = ln Q_i + c0 of the points with Q_i > 0
 };
 
 /// One row of the learning history (the BIC-evolution plot).
