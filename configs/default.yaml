@@ -38,6 +38,7 @@ features:
     normal_radius_factor: 0.5
 words:
   thin_to_epsilon: false
+  smooth_radius_factor: 0.0
 model:
   max_descriptor_distance: 0.0
 reconstruction:
@@ -52,6 +53,9 @@ learning:
   candidates_per_round: 1
   max_candidates: 500
   patience: 0
+refinement:
+  iterations: 0
+  max_distance_sigmas: 4.0
 reduction:
   enabled: true
   hold_m_fixed: false

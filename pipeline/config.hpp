@@ -10,6 +10,7 @@
 #include "stages/alphabet_learning.hpp"
 #include "stages/feature_extraction.hpp"
 #include "stages/instance_reduction.hpp"
+#include "stages/pose_refinement.hpp"
 #include "stages/metrics.hpp"
 #include "stages/simulator.hpp"
 
@@ -31,6 +32,7 @@ struct PipelineConfig {
     ReconstructionConfig reconstruction;   ///< ε sparsification of R̂ (Eq. 3)
     LikelihoodConfig likelihood;           ///< σ, floor and criterion (Eqs. 4–13)
     LearningConfig learning;               ///< candidate rounds and stopping
+    RefinementConfig refinement;           ///< instance poses fitted by ICP after learning (option)
     ReductionConfig reduction;             ///< instance reduction (sec. III-D)
     MetricsConfig metrics;                 ///< evaluation
     SimulatorConfig simulator;             ///< `simulate` and `demo`: sensor noise, range, α, FOV
@@ -45,6 +47,7 @@ struct PipelineConfig {
         v("reconstruction", reconstruction);
         v("likelihood", likelihood);
         v("learning", learning);
+        v("refinement", refinement);
         v("reduction", reduction);
         v("metrics", metrics);
         v("simulator", simulator);

@@ -5,7 +5,7 @@
 //
 //   scans → limiter → features (per scan, unlimited) → sequencer → collect ─┐
 //        ↑______________ decrement ___________________________________/ │
-//   setup → sampler ⇄ (evaluate → accept) ; sampler → reduce → finish → write
+//   setup → sampler ⇄ (evaluate → accept) ; sampler → refine → reduce → finish → write
 #include <tbb/flow_graph.h>
 
 #include <chrono>
@@ -103,6 +103,10 @@ public:
             session_->complete(e.terms);
             return RoundMsg{};
         });
+        flow::function_node<DoneMsg, DoneMsg> refine(g, flow::serial, [&](const DoneMsg& d) {
+            detail::refine(*learner_, config_, result_);
+            return d;
+        });
         flow::function_node<DoneMsg, DoneMsg> reduce(g, flow::serial, [&](const DoneMsg& d) {
             detail::reduce(*learner_, config_, options_, result_);
             return d;
@@ -128,7 +132,8 @@ public:
         flow::make_edge(flow::output_port<0>(sampler), evaluate);
         flow::make_edge(evaluate, accept);
         flow::make_edge(accept, sampler);
-        flow::make_edge(flow::output_port<1>(sampler), reduce);
+        flow::make_edge(flow::output_port<1>(sampler), refine);
+        flow::make_edge(refine, reduce);
         flow::make_edge(reduce, finish);
         flow::make_edge(finish, write);
 

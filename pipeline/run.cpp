@@ -10,6 +10,7 @@
 #include "pipeline/run.hpp"
 #include "stages/instance_reduction.hpp"
 #include "stages/metrics.hpp"
+#include "stages/pose_refinement.hpp"
 
 namespace recur3d::pipeline {
 
@@ -45,6 +46,24 @@ RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& 
 
 void add_timing(RunResult& result, const std::string& stage, double seconds) {
     result.file.timings_s.emplace_back(stage, seconds);
+}
+
+void refine(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result) {
+    if (config.refinement.iterations == 0) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const BicTerms before = learner.current();
+    std::vector<std::uint32_t> words(learner.features().size());
+    for (std::size_t f = 0; f < words.size(); ++f)
+        words[f] = learner.instance_word(static_cast<std::uint32_t>(f));
+    const BicTerms after = learner.set_instance_poses(
+        refine_instance_poses(learner.cloud(), learner.sigmas(), learner.alphabet(),
+                              learner.features(), words, config.refinement));
+    spdlog::info("pose refinement ({} ICP iterations): BIC {:.6g} -> {:.6g}, ln L {:.6g} -> {:.6g}, "
+                 "|R^| {} -> {}",
+                 config.refinement.iterations, before.bic, after.bic, before.log_likelihood,
+                 after.log_likelihood, before.reconstruction_size, after.reconstruction_size);
+    add_timing(result, "refinement",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,

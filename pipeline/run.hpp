@@ -47,6 +47,9 @@ namespace detail {
 /// The per-round progress line and log.
 RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
                                 std::size_t candidates);
+/// Pose refinement (if refinement.iterations > 0): every instance's pose fitted by ICP, then
+/// the learner's state rebuilt; logs the criterion before and after.
+void refine(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result);
 /// Instance reduction (if enabled) into result.file; logs the before/after counts.
 void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,
             RunResult& result);

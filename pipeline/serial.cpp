@@ -37,6 +37,7 @@ RunResult run_serial(const Dataset& data, const PipelineConfig& config, const Ru
     }
     detail::add_timing(result, options.fixed_alphabet ? "model" : "learning", seconds_since(t0));
 
+    detail::refine(learner, config, result);
     detail::reduce(learner, config, options, result);
     detail::finish(learner, data, config, options, std::move(history), result);
     result.features = features.total();

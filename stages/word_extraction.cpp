@@ -2,17 +2,43 @@
 // SPDX-License-Identifier: MIT
 #include "stages/word_extraction.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 
 #include "stages/reconstruction.hpp"
 
 namespace recur3d {
+namespace {
+
+// d moved onto the least-squares plane of the data points within radius of it (centroid and
+// smallest-eigenvalue direction of their scatter, in double, in the tree's sorted order).
+Point3f project_to_local_plane(const DataCloud& cloud, const Point3f& d, double radius_m,
+                               std::vector<Neighbor>& near) {
+    cloud.tree().radius_search(d, static_cast<float>(radius_m), near);
+    if (near.size() < 5) return d;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const Neighbor& h : near) c += cloud.points()[h.index].cast<double>();
+    c /= static_cast<double>(near.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Neighbor& h : near) {
+        const Eigen::Vector3d e = cloud.points()[h.index].cast<double>() - c;
+        scatter += e * e.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const Eigen::Vector3d n = eig.eigenvectors().col(0);
+    const Eigen::Vector3d p = d.cast<double>();
+    return (p - n * n.dot(p - c)).cast<float>();
+}
+
+}  // namespace
 
 Word extract_word(const DataCloud& cloud,
                   const std::vector<Feature>& features,
                   std::uint32_t feature,
                   double delta_m,
-                  double thin_epsilon_m) {
+                  double thin_epsilon_m,
+                  double smooth_radius_m) {
     const Feature& f = features.at(feature);
     Word w;
     w.descriptor = f.descriptor;
@@ -30,7 +56,15 @@ Word extract_word(const DataCloud& cloud,
     std::sort(inside.begin(), inside.end());
     const Eigen::Isometry3d T_feature_world = f.T_world_feature.inverse();
     w.points.reserve(inside.size());
-    for (std::uint32_t i : inside) w.points.push_back(place(T_feature_world, cloud.points()[i]));
+    std::vector<Neighbor> near;
+    for (std::uint32_t i : inside) {
+        const Point3f& d = cloud.points()[i];
+        if (smooth_radius_m > 0.0) {
+            w.points.push_back(place(T_feature_world, project_to_local_plane(cloud, d, smooth_radius_m, near)));
+        } else {
+            w.points.push_back(place(T_feature_world, d));
+        }
+    }
     if (thin_epsilon_m > 0.0) {
         std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(w.points.size());
         for (std::size_t i = 0; i < w.points.size(); ++i)

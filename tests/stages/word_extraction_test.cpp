@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "stages/reconstruction.hpp"
@@ -53,6 +54,38 @@ TEST(WordExtraction, ThinningKeepsOnePointPerVoxel) {
     EXPECT_LT(thin.points.size(), full.points.size());
     for (const auto& p : thin.points)
         EXPECT_NE(std::find(full.points.begin(), full.points.end(), p), full.points.end());
+}
+
+// Smoothing moves each word point onto the local plane of the data: on a noisy plane the word
+// lies closer to the true surface than the raw points; on an exact plane nothing moves.
+TEST(WordExtraction, SmoothingProjectsNoisePointsOntoTheLocalPlane) {
+    const auto T = test::upright_frame(Eigen::Vector3d(0.5, 0.5, 0.0), Eigen::Vector3d::UnitZ());
+    const auto rms_height = [&](const PointCloud& word) {  // world z of the points, z = 0 plane
+        double s = 0.0;
+        for (const auto& p : word) s += std::pow((T * p.cast<double>()).z(), 2);
+        return std::sqrt(s / static_cast<double>(word.size()));
+    };
+    Dataset noisy;
+    noisy.scans.push_back(test::make_scan(
+        test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01), Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
+    test::add_noise(noisy.scans[0].points, 0.003, 5);
+    const DataCloud noisy_cloud(noisy);
+    std::vector<Feature> f{test::make_feature(noisy_cloud, T, 0.1, 8)};
+    const Word raw = extract_word(noisy_cloud, f, 0, 0.1);
+    const Word smooth = extract_word(noisy_cloud, f, 0, 0.1, 0.0, 0.03);
+    ASSERT_EQ(raw.points.size(), smooth.points.size());
+    EXPECT_GT(rms_height(raw.points), 0.002);
+    EXPECT_LT(rms_height(smooth.points), 0.4 * rms_height(raw.points));
+
+    Dataset exact;
+    exact.scans.push_back(test::make_scan(
+        test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01), Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
+    const DataCloud exact_cloud(exact);
+    const Word a = extract_word(exact_cloud, f, 0, 0.1);
+    const Word b = extract_word(exact_cloud, f, 0, 0.1, 0.0, 0.03);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    for (std::size_t i = 0; i < a.points.size(); ++i)
+        EXPECT_LT((a.points[i] - b.points[i]).norm(), 1e-6) << "point " << i;
 }
 
 }  // namespace

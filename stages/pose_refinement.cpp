@@ -1,0 +1,120 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "stages/pose_refinement.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+#include "stages/reconstruction.hpp"
+
+namespace recur3d {
+namespace {
+
+// The rigid motion R, t minimising Σ |R·a_k + t − b_k|² (Kabsch with the reflection guard);
+// a translation only for fewer than 3 pairs, where the rotation is not determined.
+Eigen::Isometry3d best_rigid_motion(const std::vector<Eigen::Vector3d>& a,
+                                    const std::vector<Eigen::Vector3d>& b) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const double n = static_cast<double>(a.size());
+    Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        ca += a[k];
+        cb += b[k];
+    }
+    ca /= n;
+    cb /= n;
+    if (a.size() >= 3) {
+        Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+        for (std::size_t k = 0; k < a.size(); ++k) h += (a[k] - ca) * (b[k] - cb).transpose();
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+        if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
+        T.linear() = svd.matrixV() * d * svd.matrixU().transpose();
+    }
+    T.translation() = cb - T.linear() * ca;
+    return T;
+}
+
+}  // namespace
+
+double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
+                      const PointCloud& word_points, const Eigen::Isometry3d& T,
+                      double max_distance_sigmas) {
+    const double cap = max_distance_sigmas * max_distance_sigmas;
+    double cost = 0.0;
+    Neighbor nn;
+    for (const Point3f& s : word_points) {
+        const Point3f p = place(T, s);
+        if (!cloud.tree().nearest(p, nn)) return cap * static_cast<double>(word_points.size());
+        const double d2 = (cloud.points()[nn.index].cast<double>() - p.cast<double>()).squaredNorm();
+        const double s2 = sigmas[nn.index] * sigmas[nn.index];
+        cost += std::min(d2 / s2, cap);
+    }
+    return cost;
+}
+
+Eigen::Isometry3d refine_pose(const DataCloud& cloud, std::span<const double> sigmas,
+                              const PointCloud& word_points, const Eigen::Isometry3d& T,
+                              const RefinementConfig& config) {
+    const double c2 = config.max_distance_sigmas * config.max_distance_sigmas;
+    Eigen::Isometry3d best = T;
+    Eigen::Isometry3d current = T;
+    double best_cost = -1.0;
+    std::vector<Eigen::Vector3d> from, to;
+    Neighbor nn;
+    for (std::size_t it = 0; it <= config.iterations; ++it) {
+        // Pairs and the cost of the current pose in one pass.
+        from.clear();
+        to.clear();
+        double cost = 0.0;
+        for (const Point3f& s : word_points) {
+            const Point3f p = place(current, s);
+            if (!cloud.tree().nearest(p, nn)) return best;
+            const Eigen::Vector3d q = cloud.points()[nn.index].cast<double>();
+            const double d2 = (q - p.cast<double>()).squaredNorm();
+            const double s2 = sigmas[nn.index] * sigmas[nn.index];
+            cost += std::min(d2 / s2, c2);
+            if (d2 <= c2 * s2) {
+                from.push_back(p.cast<double>());
+                to.push_back(q);
+            }
+        }
+        if (best_cost < 0.0 || cost < best_cost) {
+            best_cost = cost;
+            best = current;
+        }
+        if (it == config.iterations || from.empty()) break;
+        const Eigen::Isometry3d step = best_rigid_motion(from, to);
+        current = step * current;
+        current.linear() = Eigen::Quaterniond(current.linear()).normalized().toRotationMatrix();
+    }
+    return best;
+}
+
+std::vector<Eigen::Isometry3d> refine_instance_poses(const DataCloud& cloud,
+                                                     std::span<const double> sigmas,
+                                                     const Alphabet& alphabet,
+                                                     const std::vector<Feature>& features,
+                                                     std::span<const std::uint32_t> instance_word,
+                                                     const RefinementConfig& config) {
+    if (instance_word.size() != features.size())
+        throw std::invalid_argument("refine_instance_poses: one word per feature expected");
+    std::vector<Eigen::Isometry3d> poses(features.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, features.size(), 64),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t f = r.begin(); f != r.end(); ++f) {
+                              const std::uint32_t w = instance_word[f];
+                              poses[f] = w == kNoWord || config.iterations == 0
+                                             ? features[f].T_world_feature
+                                             : refine_pose(cloud, sigmas, alphabet.words.at(w).points,
+                                                           features[f].T_world_feature, config);
+                          }
+                      });
+    return poses;
+}
+
+}  // namespace recur3d
