@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "stages/reconstruction.hpp"
 
@@ -41,20 +42,41 @@ Eigen::Isometry3d best_rigid_motion(const std::vector<Eigen::Vector3d>& a,
 
 }  // namespace
 
-double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
-                      const PointCloud& word_points, const Eigen::Isometry3d& T,
-                      double max_distance_sigmas) {
-    const double cap = max_distance_sigmas * max_distance_sigmas;
+namespace {
+
+// placement_cost of T, and (if `from` is given) the pairs (placed point, nearest data point)
+// within the cap; +∞ if the cloud is empty.
+double cost_and_pairs(const DataCloud& cloud, std::span<const double> sigmas,
+                      const PointCloud& word_points, const Eigen::Isometry3d& T, double c2,
+                      std::vector<Eigen::Vector3d>* from, std::vector<Eigen::Vector3d>* to) {
+    if (from != nullptr) {
+        from->clear();
+        to->clear();
+    }
     double cost = 0.0;
     Neighbor nn;
     for (const Point3f& s : word_points) {
         const Point3f p = place(T, s);
-        if (!cloud.tree().nearest(p, nn)) return cap * static_cast<double>(word_points.size());
-        const double d2 = (cloud.points()[nn.index].cast<double>() - p.cast<double>()).squaredNorm();
+        if (!cloud.tree().nearest(p, nn)) return std::numeric_limits<double>::infinity();
+        const Eigen::Vector3d q = cloud.points()[nn.index].cast<double>();
+        const double d2 = (q - p.cast<double>()).squaredNorm();
         const double s2 = sigmas[nn.index] * sigmas[nn.index];
-        cost += std::min(d2 / s2, cap);
+        cost += std::min(d2 / s2, c2);
+        if (from != nullptr && d2 <= c2 * s2) {
+            from->push_back(p.cast<double>());
+            to->push_back(q);
+        }
     }
     return cost;
+}
+
+}  // namespace
+
+double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
+                      const PointCloud& word_points, const Eigen::Isometry3d& T,
+                      double max_distance_sigmas) {
+    return cost_and_pairs(cloud, sigmas, word_points, T,
+                          max_distance_sigmas * max_distance_sigmas, nullptr, nullptr);
 }
 
 Eigen::Isometry3d refine_pose(const DataCloud& cloud, std::span<const double> sigmas,
@@ -63,33 +85,16 @@ Eigen::Isometry3d refine_pose(const DataCloud& cloud, std::span<const double> si
     const double c2 = config.max_distance_sigmas * config.max_distance_sigmas;
     Eigen::Isometry3d best = T;
     Eigen::Isometry3d current = T;
-    double best_cost = -1.0;
+    double best_cost = std::numeric_limits<double>::infinity();
     std::vector<Eigen::Vector3d> from, to;
-    Neighbor nn;
     for (std::size_t it = 0; it <= config.iterations; ++it) {
-        // Pairs and the cost of the current pose in one pass.
-        from.clear();
-        to.clear();
-        double cost = 0.0;
-        for (const Point3f& s : word_points) {
-            const Point3f p = place(current, s);
-            if (!cloud.tree().nearest(p, nn)) return best;
-            const Eigen::Vector3d q = cloud.points()[nn.index].cast<double>();
-            const double d2 = (q - p.cast<double>()).squaredNorm();
-            const double s2 = sigmas[nn.index] * sigmas[nn.index];
-            cost += std::min(d2 / s2, c2);
-            if (d2 <= c2 * s2) {
-                from.push_back(p.cast<double>());
-                to.push_back(q);
-            }
-        }
-        if (best_cost < 0.0 || cost < best_cost) {
+        const double cost = cost_and_pairs(cloud, sigmas, word_points, current, c2, &from, &to);
+        if (cost < best_cost) {
             best_cost = cost;
             best = current;
         }
         if (it == config.iterations || from.empty()) break;
-        const Eigen::Isometry3d step = best_rigid_motion(from, to);
-        current = step * current;
+        current = best_rigid_motion(from, to) * current;
         current.linear() = Eigen::Quaterniond(current.linear()).normalized().toRotationMatrix();
     }
     return best;

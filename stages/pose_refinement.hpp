@@ -35,7 +35,7 @@ struct RefinementConfig {
 
 /// The fit of word points placed at T to the data: Σ_j min(d_j²/σ_i², c²) over the word's
 /// points, d_j the distance of T·s_j to its nearest data point i and c = max_distance_sigmas.
-/// Lower is better; a point beyond c·σ_i costs c² whatever its distance.
+/// Lower is better; a point beyond c·σ_i costs c² whatever its distance; +∞ for an empty cloud.
 double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
                       const PointCloud& word_points, const Eigen::Isometry3d& T,
                       double max_distance_sigmas);
