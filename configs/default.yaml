@@ -53,6 +53,7 @@ learning:
   candidates_per_round: 1
   max_candidates: 500
   patience: 0
+  min_candidate_support: 0
 refinement:
   iterations: 0
   max_distance_sigmas: 4.0

@@ -33,6 +33,29 @@ void check_checkpoint_matches(const io::Checkpoint& c, const std::string& checkp
                                  c.input_path + "); refusing to resume");
 }
 
+namespace {
+
+// The seeded draw over the features eligible as candidates (all of them unless
+// learning.min_candidate_support is set, in which case the draw is the same shuffle over the
+// eligible ones, mapped back to feature indices).
+std::vector<std::uint32_t> candidate_sequence(const PipelineConfig& config,
+                                              const std::vector<Feature>& features) {
+    std::vector<std::uint32_t> eligible;
+    for (std::size_t f = 0; f < features.size(); ++f)
+        if (features[f].support >= config.learning.min_candidate_support)
+            eligible.push_back(static_cast<std::uint32_t>(f));
+    if (eligible.size() < features.size())
+        spdlog::info("{} of {} features have support >= {} and can be candidates",
+                     eligible.size(), features.size(), config.learning.min_candidate_support);
+    std::vector<std::uint32_t> sequence =
+        draw_candidate_sequence(config.seed, static_cast<std::uint32_t>(eligible.size()),
+                                static_cast<std::uint32_t>(config.learning.max_candidates));
+    for (std::uint32_t& c : sequence) c = eligible[c];
+    return sequence;
+}
+
+}  // namespace
+
 LearningSession::LearningSession(AlphabetLearner& learner, const PipelineConfig& config,
                                  const Dataset& data, const std::string& input_path,
                                  bool show_progress, RoundCallback on_round,
@@ -42,9 +65,7 @@ LearningSession::LearningSession(AlphabetLearner& learner, const PipelineConfig&
       input_path_(input_path),
       input_hash_(io::dataset_hash(data)),
       seed_(config.seed),
-      sequence_(draw_candidate_sequence(
-          config.seed, static_cast<std::uint32_t>(learner.features().size()),
-          static_cast<std::uint32_t>(config.learning.max_candidates))),
+      sequence_(candidate_sequence(config, learner.features())),
       checkpoints_(checkpoints) {
     RunOptions progress_options;
     progress_options.show_progress = show_progress;

@@ -26,12 +26,17 @@ struct LearningConfig {
     std::size_t candidates_per_round = 1;
     std::size_t max_candidates = 500;  ///< stop after this many candidates (paper: 500); >= 1
     std::size_t patience = 0;  ///< stop after this many non-improving candidates in a row; 0 = off
+    /// Candidates are drawn only from features with at least this support (points of their
+    /// scan within δ), so no word is a prototype of 1–4 points; every feature still gets its
+    /// best word. 0 = any feature (the paper).
+    std::size_t min_candidate_support = 0;
 
     template <class V>
     void visit(V& v) {
         v("candidates_per_round", candidates_per_round);
         v("max_candidates", max_candidates);
         v("patience", patience);
+        v("min_candidate_support", min_candidate_support);
     }
     void validate() const {
         if (candidates_per_round < 1)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "pipeline/run.hpp"
@@ -66,6 +67,57 @@ TEST(Run, SerialAndGraphAgreeBitForBitAtOneAndFourThreads) {
     expect_same(reference, run_with_threads(false, 4));
     expect_same(reference, run_with_threads(true, 1));
     expect_same(reference, run_with_threads(true, 4));
+}
+
+// Pose refinement runs in both drivers and keeps them bit-identical.
+TEST(Run, RefinedPosesAgreeBetweenDriversAndThreadCounts) {
+    PipelineConfig c = small_config();
+    c.refinement.iterations = 3;
+    RunOptions options;
+    options.show_progress = false;
+    RunResult serial, graph;
+    {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        serial = run_serial(tiny(), c, options);
+    }
+    {
+        tbb::global_control four(tbb::global_control::max_allowed_parallelism, 4);
+        graph = run_graph(tiny(), c, options);
+    }
+    expect_same(serial, graph);
+    // The refinement moved instances off their features' frames, and it was timed.
+    const RunResult plain = run_with_threads(false, 2);
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < serial.file.model.instances.size() &&
+                            i < plain.file.model.instances.size(); ++i)
+        if (!(serial.file.model.instances[i].T_world_word.matrix() ==
+              plain.file.model.instances[i].T_world_word.matrix()))
+            ++moved;
+    EXPECT_GT(moved, 0u);
+    bool timed = false;
+    for (const auto& [stage, s] : serial.file.timings_s) timed = timed || stage == "refinement";
+    EXPECT_TRUE(timed);
+}
+
+// With learning.min_candidate_support, only features with that support become words.
+TEST(Run, CandidatesComeOnlyFromFeaturesWithEnoughSupport) {
+    PipelineConfig c = small_config();
+    const DatasetFeatures features = extract_features(tiny(), c.features);
+    std::vector<std::uint32_t> support;
+    for (const Feature& f : features.features) support.push_back(f.support);
+    std::sort(support.begin(), support.end());
+    c.learning.min_candidate_support = support[support.size() / 2];  // the median
+    RunOptions options;
+    options.show_progress = false;
+    const RunResult r = run_serial(tiny(), c, options);
+    ASSERT_FALSE(r.file.accepted_features.empty());
+    for (std::uint32_t f : r.file.accepted_features)
+        EXPECT_GE(features.features[f].support, c.learning.min_candidate_support) << "feature " << f;
+    for (const RoundRecord& h : r.file.history) {
+        if (h.accepted_feature < 0) continue;
+        EXPECT_GE(features.features[static_cast<std::size_t>(h.accepted_feature)].support,
+                  c.learning.min_candidate_support);
+    }
 }
 
 TEST(Run, HistoryStartsAtTheEmptyAlphabetAndBicNeverRises) {
