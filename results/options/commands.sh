@@ -24,6 +24,8 @@ options() {  # prefix config input
     run "$1_refine" "$2" "$3" --set refinement.iterations=5
     run "$1_smooth" "$2" "$3" --set words.smooth_radius_factor=0.25
     run "$1_refine_smooth" "$2" "$3" --set refinement.iterations=5 --set words.smooth_radius_factor=0.25
+    run "$1_support20" "$2" "$3" --set learning.min_candidate_support=20
+    run "$1_support20_refine" "$2" "$3" --set learning.min_candidate_support=20 --set refinement.iterations=5
 }
 options corridor_person "$C/paper_single_scene.yaml" corridor_person.h5
 if [ -d "$R" ]; then
