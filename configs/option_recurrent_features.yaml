@@ -4,7 +4,7 @@
 # against 37 % with the defaults): interest points chosen on a smoothed response, normals by
 # weighted PCA over δ, the patch interpolated and reaching √2·δ. Off by default (paper mode);
 # about half the feature-extraction speed. Combine with an experiment config, e.g.
-#   recur3d learn --config configs/real_pcl_room.yaml --set ... (or merge the sections).
+#   recur3d learn --config configs/real_pcl_room.yaml --config configs/option_recurrent_features.yaml ...
 features:
   interest:
     smooth_radius_factor: 0.25

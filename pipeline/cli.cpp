@@ -5,7 +5,10 @@
 namespace recur3d::pipeline {
 
 void ConfigOptions::add_to(CLI::App& command) {
-    command.add_option("--config,-c", config_path, "YAML config (keys not set keep their defaults)")
+    command
+        .add_option("--config,-c", config_paths,
+                    "YAML config (keys not set keep their defaults); repeat to layer configs, "
+                    "later files override the keys they set")
         ->check(CLI::ExistingFile);
     command.add_option("--set", overrides, "override one key, e.g. --set features.delta_m=0.25")
         ->type_name("KEY=VALUE");
@@ -13,9 +16,15 @@ void ConfigOptions::add_to(CLI::App& command) {
 
 PipelineConfig ConfigOptions::resolve() const {
     try {
-        PipelineConfig config = config_path.empty() ? PipelineConfig{} : load_config_file(config_path);
+        PipelineConfig config;
+        std::string origin;
+        for (const auto& path : config_paths) {
+            config = load_config_file(path, config);
+            if (!origin.empty()) origin += " + ";
+            origin += path;
+        }
         for (const auto& assignment : overrides) apply_override(config, assignment);
-        validate(config, config_path.empty() ? "the defaults" : config_path);
+        validate(config, origin.empty() ? "the defaults" : origin);
         return config;
     } catch (const std::runtime_error& e) {
         throw UsageError(e.what());

@@ -24,13 +24,15 @@ struct GlobalOptions {
     bool verbose = false;  ///< debug logs
 };
 
-/// Options of the commands that take a config: --config FILE and --set key=value.
+/// Options of the commands that take a config: --config FILE (repeatable, later files override
+/// the keys they set) and --set key=value.
 struct ConfigOptions {
-    std::string config_path;
+    std::vector<std::string> config_paths;
     std::vector<std::string> overrides;
     /// Adds --config and --set to a subcommand.
     void add_to(CLI::App& command);
-    /// Defaults, then the file, then each --set in order, then validate(); UsageError on failure.
+    /// Defaults, then each file in order, then each --set in order, then validate(); UsageError on
+    /// failure.
     PipelineConfig resolve() const;
 };
 

@@ -64,7 +64,7 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
         // must be made the same way, so the feature section comes from the alphabet's file.
         const io::ModelFile source = io::read_model_file(o.alphabet);
         const PipelineConfig source_config = model_config(source, o.alphabet);
-        if (o.config.config_path.empty() && o.config.overrides.empty()) config = source_config;
+        if (o.config.config_paths.empty() && o.config.overrides.empty()) config = source_config;
         config.features = source_config.features;
         alphabet = std::make_unique<Alphabet>(source.alphabet);
         spdlog::info("alphabet {}: {} words, delta {} m", o.alphabet, alphabet->words.size(),
@@ -130,7 +130,7 @@ int run_reconstruct(const ModelCommandOptions& o) {
 int run_evaluate(const ModelCommandOptions& o) {
     const io::ModelFile model = io::read_model_file(o.model);
     PipelineConfig config = model_config(model, o.model);
-    if (!o.config.config_path.empty() || !o.config.overrides.empty()) {
+    if (!o.config.config_paths.empty() || !o.config.overrides.empty()) {
         const PipelineConfig given = o.config.resolve();
         config.input = given.input;  // how to read the data may differ; σ and metrics may not
     }

@@ -280,7 +280,7 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
             continue;
         }
         ConfigOptions config;
-        config.config_path = entry.config;
+        if (!entry.config.empty()) config.config_paths = {entry.config};
         config.overrides = entry.overrides;
         Experiment e;
         e.name = entry.name;

@@ -1,9 +1,11 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "pipeline/config.hpp"
+#include "pipeline/cli.hpp"
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -15,6 +17,33 @@ std::string read_text(const std::string& path) {
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
+}
+
+// --config repeated: files apply in order over the defaults, each overriding only the keys it
+// sets, then --set; an error names the files.
+TEST(Config, LayeredConfigFilesOverrideInOrder) {
+    const std::string dir = std::string(RECUR3D_SOURCE_DIR) + "/configs/";
+    ConfigOptions o;
+    o.config_paths = {dir + "paper_single_scene.yaml", dir + "option_fit.yaml"};
+    o.overrides = {"refinement.iterations=3"};
+    const PipelineConfig c = o.resolve();
+    EXPECT_EQ(c.learning.max_candidates, 500u);          // first file (and the default)
+    EXPECT_EQ(c.learning.candidates_per_round, 1u);      // first file
+    EXPECT_EQ(c.learning.min_candidate_support, 20u);    // second file, same section
+    EXPECT_EQ(c.refinement.iterations, 3u);              // --set last
+    EXPECT_DOUBLE_EQ(c.features.delta_m, 0.10);
+
+    const auto bad = std::filesystem::temp_directory_path() / "recur3d_layered_bad.yaml";
+    std::ofstream(bad) << "refinement:\n  iterations: -1\n";
+    ConfigOptions wrong;
+    wrong.config_paths = {dir + "option_fit.yaml", bad.string()};
+    try {
+        (void)wrong.resolve();
+        FAIL() << "a negative iteration count was accepted";
+    } catch (const UsageError& e) {
+        EXPECT_NE(std::string(e.what()).find("recur3d_layered_bad.yaml"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(bad);
 }
 
 TEST(Config, DefaultYamlEqualsStructDefaults) {
