@@ -125,7 +125,7 @@ std::uint64_t AlphabetLearner::block_order(std::uint64_t voxel) const {
     return (high << (3 * b)) | ((x & low) << (2 * b)) | ((y & low) << b) | (z & low);
 }
 
-void AlphabetLearner::require_unreduced() const {
+void AlphabetLearner::require_still_learning() const {
     if (any_removed_)
         throw std::logic_error("alphabet learning after instance reduction is not supported");
     if (!poses_.empty())
@@ -376,7 +376,7 @@ BicTerms AlphabetLearner::current() const {
 
 std::vector<BicTerms> AlphabetLearner::evaluate(
     std::span<const std::uint32_t> candidate_features) const {
-    require_unreduced();
+    require_still_learning();
     std::vector<BicTerms> out(candidate_features.size());
     tbb::parallel_for(std::size_t{0}, candidate_features.size(), [&](std::size_t i) {
         const Word word = make_word(candidate_features[i]);
@@ -392,7 +392,7 @@ std::vector<BicTerms> AlphabetLearner::evaluate(
 }
 
 BicTerms AlphabetLearner::evaluate_from_scratch(std::uint32_t candidate_feature) const {
-    require_unreduced();
+    require_still_learning();
     Alphabet a = alphabet_;
     a.words.push_back(make_word(candidate_feature));
     const Model m = build_model(a, features_, settings_.model);
@@ -403,7 +403,7 @@ BicTerms AlphabetLearner::evaluate_from_scratch(std::uint32_t candidate_feature)
 }
 
 BicTerms AlphabetLearner::accept(std::uint32_t candidate_feature) {
-    require_unreduced();
+    require_still_learning();
     Word word = make_word(candidate_feature);
     std::vector<double> d2;
     Delta delta = compute_delta(candidate_changes(word, &d2), &word);

@@ -184,7 +184,8 @@ private:
     void rebuild_excess_table();
     void update_excess_table(std::span<const std::pair<std::uint32_t, std::int64_t>> dq,
                              std::span<const std::int64_t> old_q);
-    void require_unreduced() const;
+    /// Throws std::logic_error once instances were removed or poses refined: no more candidates.
+    void require_still_learning() const;
 
     const std::vector<Feature>& features_;
     LearnerSettings settings_;
