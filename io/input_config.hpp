@@ -11,11 +11,11 @@ namespace recur3d::io {
 /// override each of these per scan.
 struct InputConfig {
     std::string format = "auto";  ///< auto (by extension), pcd, ply, xyz, kitti, 3dtk, h5, manifest
-    double unit_scale = 0.0;      ///< multiply coordinates by this to get metres; 0 = format default
-    double min_range_m = 0.0;     ///< drop points closer to the sensor (self-hits); >= 0
-    double max_range_m = 0.0;     ///< drop points at or beyond (no-returns); 0 = keep all
-    double alpha_h_deg = 0.0;     ///< azimuth resolution; 0 = from the file, else estimated
-    double alpha_v_deg = 0.0;     ///< elevation resolution; 0 = from the file, else estimated
+    double unit_scale = 0.0;   ///< multiply coordinates by this to get metres; 0 = format default
+    double min_range_m = 0.0;  ///< drop points closer to the sensor (self-hits); >= 0
+    double max_range_m = 0.0;  ///< drop points at or beyond (no-returns); 0 = keep all
+    double alpha_h_deg = 0.0;  ///< azimuth resolution; 0 = from the file, else estimated
+    double alpha_v_deg = 0.0;  ///< elevation resolution; 0 = from the file, else estimated
     bool drop_duplicates = true;  ///< drop exact duplicate points (DESIGN.md, Metrics)
     std::string pose = "pose";    ///< 3DTK: "pose" (.pose files) or "frames" (last .frames matrix)
 

@@ -84,14 +84,18 @@ struct AttrWriter {
     H5File& f;
     const char* group;
     void operator()(const char* name, double v) const { f.write_attr_double(group, name, v); }
-    void operator()(const char* name, std::uint64_t v) const { f.write_attr_uint64(group, name, v); }
+    void operator()(const char* name, std::uint64_t v) const {
+        f.write_attr_uint64(group, name, v);
+    }
 };
 
 struct AttrReader {
     const H5File& f;
     const char* group;
     void operator()(const char* name, double& v) const { v = f.read_attr_double(group, name); }
-    void operator()(const char* name, std::uint64_t& v) const { v = f.read_attr_uint64(group, name); }
+    void operator()(const char* name, std::uint64_t& v) const {
+        v = f.read_attr_uint64(group, name);
+    }
 };
 
 void write_alphabet(H5File& f, const Alphabet& a) {
@@ -100,7 +104,8 @@ void write_alphabet(H5File& f, const Alphabet& a) {
     f.write_attr_int64("alphabet", "patch_size", a.patch_size);
     f.write_attr_uint64("alphabet", "words", a.words.size());
     f.write_attr_string("alphabet", "units", "word points in metres, in each word's own frame");
-    const std::size_t p2 = static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
+    const std::size_t p2 =
+        static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
     std::vector<float> descriptors;
     std::vector<std::uint64_t> offsets{0};
     std::vector<float> points;
@@ -130,7 +135,8 @@ Alphabet read_alphabet_group(const H5File& f) {
     const auto n = f.read_attr_uint64("alphabet", "words");
     if (a.patch_size < 1 || !(a.delta_m > 0.0))
         throw std::runtime_error(f.path() + ": alphabet: invalid delta_m or patch_size");
-    const std::size_t p2 = static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
+    const std::size_t p2 =
+        static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
     const auto desc = f.read_2d<float>("alphabet/descriptors", n, p2);
     const auto offsets = f.read_1d<std::uint64_t>("alphabet/point_offsets");
     const auto points = f.read_2d<float>("alphabet/points", kAnyExtent, 3);
@@ -139,8 +145,8 @@ Alphabet read_alphabet_group(const H5File& f) {
     if (offsets.size() != n + 1 || scans.size() != n || feats.size() != n || offsets.front() != 0 ||
         offsets.back() != points.rows)
         throw std::runtime_error(f.path() + ": alphabet: point_offsets, source_scan or " +
-                                 "source_feature do not match " + std::to_string(n) + " words and " +
-                                 std::to_string(points.rows) + " points");
+                                 "source_feature do not match " + std::to_string(n) +
+                                 " words and " + std::to_string(points.rows) + " points");
     a.words.resize(n);
     for (std::size_t w = 0; w < n; ++w) {
         Word& word = a.words[w];
@@ -289,8 +295,8 @@ ModelFile read_model_file(const std::string& path) {
     m.model.instances.resize(word.size());
     for (std::size_t i = 0; i < word.size(); ++i) {
         if (word[i] >= m.alphabet.words.size())
-            throw std::runtime_error(path + ": model/word[" + std::to_string(i) + "] = " +
-                                     std::to_string(word[i]) + " but the alphabet has " +
+            throw std::runtime_error(path + ": model/word[" + std::to_string(i) +
+                                     "] = " + std::to_string(word[i]) + " but the alphabet has " +
                                      std::to_string(m.alphabet.words.size()) + " words");
         m.model.instances[i] = Instance{word[i], pose_from(&poses.values[16 * i]), feature[i]};
     }
@@ -356,10 +362,10 @@ Checkpoint read_checkpoint(const std::string& path) {
     for (const RoundRecord& r : c.history) accepted_rounds += r.accepted_feature >= 0 ? 1 : 0;
     if (c.history.empty() || c.history.back().round != c.progress.round ||
         accepted_rounds != c.accepted_features.size())
-        throw std::runtime_error(path + ": checkpoint is inconsistent (history of " +
-                                 std::to_string(c.history.size()) + " rounds, round attribute " +
-                                 std::to_string(c.progress.round) + ", " +
-                                 std::to_string(c.accepted_features.size()) + " accepted features)");
+        throw std::runtime_error(
+            path + ": checkpoint is inconsistent (history of " + std::to_string(c.history.size()) +
+            " rounds, round attribute " + std::to_string(c.progress.round) + ", " +
+            std::to_string(c.accepted_features.size()) + " accepted features)");
     return c;
 }
 

@@ -20,25 +20,25 @@ inline constexpr int kModelFormatVersion = 1;
 
 /// Everything a model file holds (schema in docs/formats.md).
 struct ModelFile {
-    Alphabet alphabet;                  ///< /alphabet: usable on its own (encode)
-    Model model;                        ///< /model: the instances
-    double epsilon_m = 0.0;             ///< ε of R̂, metres
-    std::vector<RoundRecord> history;   ///< /history: one row per learning round (empty for encode)
+    Alphabet alphabet;                 ///< /alphabet: usable on its own (encode)
+    Model model;                       ///< /model: the instances
+    double epsilon_m = 0.0;            ///< ε of R̂, metres
+    std::vector<RoundRecord> history;  ///< /history: one row per learning round (empty for encode)
     std::vector<std::uint32_t> accepted_features;  ///< features whose words were accepted, in order
-    bool has_metrics = false;           ///< /metrics present
-    Metrics metrics;                    ///< /metrics
-    double bic = 0.0;                   ///< criterion of the final model
-    double log_likelihood = 0.0;        ///< ln L of the final model
-    bool has_reduction = false;         ///< /reduction present
-    ReductionReport reduction;          ///< /reduction
+    bool has_metrics = false;                      ///< /metrics present
+    Metrics metrics;                               ///< /metrics
+    double bic = 0.0;                              ///< criterion of the final model
+    double log_likelihood = 0.0;                   ///< ln L of the final model
+    bool has_reduction = false;                    ///< /reduction present
+    ReductionReport reduction;                     ///< /reduction
     std::vector<std::pair<std::string, double>> timings_s;  ///< /timings: stage → wall seconds
-    std::string command;                ///< "learn" or "encode"
-    std::string config_yaml;            ///< the full effective config
-    std::string input_name;             ///< data set name
-    std::string input_path;             ///< the path it was read from
-    std::uint64_t input_hash = 0;       ///< content hash of the input points (dataset_hash)
-    std::uint64_t input_points = 0;     ///< N
-    std::uint64_t seed = 0;             ///< the run's seed
+    std::string command;                                    ///< "learn" or "encode"
+    std::string config_yaml;                                ///< the full effective config
+    std::string input_name;                                 ///< data set name
+    std::string input_path;                                 ///< the path it was read from
+    std::uint64_t input_hash = 0;    ///< content hash of the input points (dataset_hash)
+    std::uint64_t input_points = 0;  ///< N
+    std::uint64_t seed = 0;          ///< the run's seed
 };
 
 /// Writes PATH via PATH.tmp and a rename; throws std::runtime_error naming the file.
@@ -58,8 +58,8 @@ inline constexpr int kCheckpointFormatVersion = 1;
 /// alphabet is rebuilt by replaying accepted_features (deterministic); the candidate draws are
 /// a function of the seed, so the RNG state is the number of candidates consumed.
 struct Checkpoint {
-    std::string config_yaml;   ///< effective config of the run (must match on resume)
-    std::string input_path;    ///< what was being learned
+    std::string config_yaml;       ///< effective config of the run (must match on resume)
+    std::string input_path;        ///< what was being learned
     std::uint64_t input_hash = 0;  ///< dataset_hash of it (must match on resume)
     std::uint64_t seed = 0;
     std::vector<std::uint32_t> accepted_features;  ///< in acceptance order
@@ -67,7 +67,8 @@ struct Checkpoint {
     LearningProgress progress;                     ///< rounds, candidates consumed, failures
 };
 
-/// Writes a checkpoint via PATH.tmp and a rename (an old checkpoint stays until the new one is whole).
+/// Writes a checkpoint via PATH.tmp and a rename (an old checkpoint stays until the new one is
+/// whole).
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 
 /// Reads a checkpoint; a missing, corrupt or foreign file is an error naming it.

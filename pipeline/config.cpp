@@ -13,10 +13,14 @@ namespace recur3d::pipeline {
 namespace {
 
 template <class T, class V>
-concept Section = requires(T& t, V& v) { t.visit(v); };
+concept Section = requires(T& t, V& v) {
+    t.visit(v);
+};
 
 template <class T>
-concept Validating = requires(const T& t) { t.validate(); };
+concept Validating = requires(const T& t) {
+    t.validate();
+};
 
 template <class T>
 std::string type_name() {
@@ -67,7 +71,8 @@ public:
         for (const auto& kv : node_) {
             const auto key = kv.first.as<std::string>();
             if (!known_.count(key))
-                throw std::runtime_error("unknown config key '" + prefix_ + key + "' in " + origin_);
+                throw std::runtime_error("unknown config key '" + prefix_ + key + "' in " +
+                                         origin_);
         }
     }
 
@@ -112,7 +117,8 @@ private:
 
 class Flattener {
 public:
-    explicit Flattener(std::vector<std::pair<std::string, std::string>>& rows, std::string prefix = "")
+    explicit Flattener(std::vector<std::pair<std::string, std::string>>& rows,
+                       std::string prefix = "")
         : rows_(rows), prefix_(std::move(prefix)) {}
     template <class T>
     void operator()(const char* key, T& value) {
@@ -166,7 +172,8 @@ private:
 
 }  // namespace
 
-PipelineConfig parse_config(const std::string& yaml_text, const std::string& origin,
+PipelineConfig parse_config(const std::string& yaml_text,
+                            const std::string& origin,
                             const PipelineConfig& base) {
     YAML::Node root;
     try {
@@ -176,7 +183,8 @@ PipelineConfig parse_config(const std::string& yaml_text, const std::string& ori
     }
     PipelineConfig config = base;
     if (root.IsNull()) return config;
-    if (!root.IsMap()) throw std::runtime_error("config " + origin + ": expected a YAML map at the top");
+    if (!root.IsMap())
+        throw std::runtime_error("config " + origin + ": expected a YAML map at the top");
     YamlReader reader(root, "", origin);
     config.visit(reader);
     reader.reject_unknown();
@@ -213,7 +221,8 @@ void apply_override(PipelineConfig& config, const std::string& assignment) {
         start = dot + 1;
     }
     YAML::Emitter out;
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) out << YAML::BeginMap << YAML::Key << parts[i] << YAML::Value;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+        out << YAML::BeginMap << YAML::Key << parts[i] << YAML::Value;
     out << YAML::BeginMap << YAML::Key << parts.back() << YAML::Value << value << YAML::EndMap;
     for (std::size_t i = 0; i + 1 < parts.size(); ++i) out << YAML::EndMap;
     config = parse_config(out.c_str(), "--set " + assignment, config);

@@ -10,8 +10,8 @@
 #include "stages/alphabet_learning.hpp"
 #include "stages/feature_extraction.hpp"
 #include "stages/instance_reduction.hpp"
-#include "stages/pose_refinement.hpp"
 #include "stages/metrics.hpp"
+#include "stages/pose_refinement.hpp"
 #include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
@@ -24,18 +24,18 @@ namespace recur3d::pipeline {
 /// Fields may be bool, int, unsigned, std::size_t, std::uint64_t, double or std::string.
 /// A struct may also have `void validate() const` throwing std::invalid_argument.
 struct PipelineConfig {
-    std::uint64_t seed = 1;  ///< seed of every random draw of the driver
-    io::InputConfig input;   ///< how scans are read
-    FeatureConfig features;                ///< range image, interest points, cover, descriptors
-    WordConfig words;                      ///< word extraction (Eq. 1)
-    ModelConfig model;                     ///< model construction by descriptor match
-    ReconstructionConfig reconstruction;   ///< ε sparsification of R̂ (Eq. 3)
-    LikelihoodConfig likelihood;           ///< σ, floor and criterion (Eqs. 4–13)
-    LearningConfig learning;               ///< candidate rounds and stopping
-    RefinementConfig refinement;           ///< instance poses fitted by ICP after learning (option)
-    ReductionConfig reduction;             ///< instance reduction (sec. III-D)
-    MetricsConfig metrics;                 ///< evaluation
-    SimulatorConfig simulator;             ///< `simulate` and `demo`: sensor noise, range, α, FOV
+    std::uint64_t seed = 1;               ///< seed of every random draw of the driver
+    io::InputConfig input;                ///< how scans are read
+    FeatureConfig features;               ///< range image, interest points, cover, descriptors
+    WordConfig words;                     ///< word extraction (Eq. 1)
+    ModelConfig model;                    ///< model construction by descriptor match
+    ReconstructionConfig reconstruction;  ///< ε sparsification of R̂ (Eq. 3)
+    LikelihoodConfig likelihood;          ///< σ, floor and criterion (Eqs. 4–13)
+    LearningConfig learning;              ///< candidate rounds and stopping
+    RefinementConfig refinement;          ///< instance poses fitted by ICP after learning (option)
+    ReductionConfig reduction;            ///< instance reduction (sec. III-D)
+    MetricsConfig metrics;                ///< evaluation
+    SimulatorConfig simulator;            ///< `simulate` and `demo`: sensor noise, range, α, FOV
 
     template <class V>
     void visit(V& v) {
@@ -56,11 +56,13 @@ struct PipelineConfig {
 
 /// Parses YAML text over the defaults: keys the text sets override, others keep their default.
 /// Unknown keys and badly typed values throw std::runtime_error naming the key and `origin`.
-PipelineConfig parse_config(const std::string& yaml_text, const std::string& origin,
+PipelineConfig parse_config(const std::string& yaml_text,
+                            const std::string& origin,
                             const PipelineConfig& base = PipelineConfig{});
 
 /// Reads a YAML file over the defaults (see parse_config).
-PipelineConfig load_config_file(const std::string& path, const PipelineConfig& base = PipelineConfig{});
+PipelineConfig load_config_file(const std::string& path,
+                                const PipelineConfig& base = PipelineConfig{});
 
 /// Applies one `section.key=value` override (the CLI's --set); throws naming the key.
 void apply_override(PipelineConfig& config, const std::string& assignment);

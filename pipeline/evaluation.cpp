@@ -17,7 +17,8 @@ PipelineConfig model_config(const io::ModelFile& model, const std::string& path)
     return parse_config(model.config_yaml, path + " (config attribute)");
 }
 
-Evaluation evaluate_model(const io::ModelFile& model, const Dataset& data,
+Evaluation evaluate_model(const io::ModelFile& model,
+                          const Dataset& data,
                           const PipelineConfig& config) {
     const auto t0 = std::chrono::steady_clock::now();
     Evaluation e;
@@ -45,7 +46,8 @@ std::uint32_t most_frequent_word(const Model& model, std::size_t alphabet_size) 
     return best;
 }
 
-ColouredCloud colour_reconstruction(const Reconstruction& r, std::uint32_t most_frequent,
+ColouredCloud colour_reconstruction(const Reconstruction& r,
+                                    std::uint32_t most_frequent,
                                     const PointCloud* uncovered) {
     ColouredCloud out;
     out.points = r.points;
@@ -59,16 +61,17 @@ ColouredCloud colour_reconstruction(const Reconstruction& r, std::uint32_t most_
     return out;
 }
 
-PointCloud uncovered_points(const PointCloud& data, std::span<const double> sigmas,
-                            const PointCloud& reconstruction, double sigma_factor) {
+PointCloud uncovered_points(const PointCloud& data,
+                            std::span<const double> sigmas,
+                            const PointCloud& reconstruction,
+                            double sigma_factor) {
     std::vector<std::uint8_t> covered(data.size(), 0);
     if (!reconstruction.empty()) {
         const KdTree tree(reconstruction);
         tbb::parallel_for(std::size_t{0}, data.size(), [&](std::size_t i) {
             Neighbor n;
-            if (tree.nearest(data[i], n) &&
-                static_cast<double>(n.squared_dist) <=
-                    sigma_factor * sigma_factor * sigmas[i] * sigmas[i])
+            if (tree.nearest(data[i], n) && static_cast<double>(n.squared_dist) <=
+                                                sigma_factor * sigma_factor * sigmas[i] * sigmas[i])
                 covered[i] = 1;
         });
     }
@@ -96,7 +99,8 @@ std::string metrics_json(const io::ModelFile& model, const Evaluation& e) {
       << ", \"reconstruction_points\": " << m.reconstruction_points
       << ", \"model_bytes\": " << m.model_bytes << ", \"original_bytes\": " << m.original_bytes
       << ", \"compression_rate\": " << m.compression_rate << ", \"gzip_rate\": " << m.gzip_rate
-      << ", \"inliers\": " << m.at_sigma.inlier_rate << ", \"outliers\": " << m.at_sigma.outlier_rate
+      << ", \"inliers\": " << m.at_sigma.inlier_rate
+      << ", \"outliers\": " << m.at_sigma.outlier_rate
       << ", \"inliers_2sigma\": " << m.at_2sigma.inlier_rate
       << ", \"outliers_2sigma\": " << m.at_2sigma.outlier_rate
       << ", \"ceiling_inliers\": " << m.ceiling_inlier_rate

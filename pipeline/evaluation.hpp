@@ -25,7 +25,8 @@ struct Evaluation {
 
 /// Rebuilds R̂ from the model's alphabet and instances (ε from the file) and computes the
 /// metrics and the criterion against `data` with σ from `config` (normally the model's own).
-Evaluation evaluate_model(const io::ModelFile& model, const Dataset& data,
+Evaluation evaluate_model(const io::ModelFile& model,
+                          const Dataset& data,
                           const PipelineConfig& config);
 
 /// The config a model file was made with (its "config" attribute).
@@ -44,12 +45,15 @@ struct ColouredCloud {
     PointCloud points;
     std::vector<std::array<std::uint8_t, 3>> rgb;
 };
-ColouredCloud colour_reconstruction(const Reconstruction& r, std::uint32_t most_frequent,
+ColouredCloud colour_reconstruction(const Reconstruction& r,
+                                    std::uint32_t most_frequent,
                                     const PointCloud* uncovered);
 
 /// Original points with no R̂ point within factor·σ_i.
-PointCloud uncovered_points(const PointCloud& data, std::span<const double> sigmas,
-                            const PointCloud& reconstruction, double sigma_factor);
+PointCloud uncovered_points(const PointCloud& data,
+                            std::span<const double> sigmas,
+                            const PointCloud& reconstruction,
+                            double sigma_factor);
 
 /// One JSON object with the metrics (keys in docs/formats.md and the README).
 std::string metrics_json(const io::ModelFile& model, const Evaluation& e);

@@ -42,8 +42,12 @@ void write_picture(const std::filesystem::path& path, const Image& image) {
 
 // PLY, reconstruction and original pictures, word gallery. Written before the model file, so
 // that a model file on disk always comes with its pictures.
-void write_views(const Experiment& e, const ExperimentFiles& files, const io::ModelFile& file,
-                 const Reconstruction& r, const Dataset& data, const PipelineConfig& config) {
+void write_views(const Experiment& e,
+                 const ExperimentFiles& files,
+                 const io::ModelFile& file,
+                 const Reconstruction& r,
+                 const Dataset& data,
+                 const PipelineConfig& config) {
     const DataCloud cloud(data);
     const auto sigmas = compute_sigmas(data, config.likelihood);
     // Black = data points that no R̂ point explains within one beam spacing (2σ_i).
@@ -74,8 +78,10 @@ PipelineConfig effective_config(const Experiment& e, std::unique_ptr<Alphabet>& 
 
 }  // namespace
 
-Dataset load_experiment_input(const ExperimentInput& input, const PipelineConfig& config,
-                              const std::filesystem::path& cache_dir, std::string* data_path) {
+Dataset load_experiment_input(const ExperimentInput& input,
+                              const PipelineConfig& config,
+                              const std::filesystem::path& cache_dir,
+                              std::string* data_path) {
     Dataset data;
     std::string path = input.source;
     if (input.source.starts_with(kPresetPrefix)) {
@@ -87,9 +93,8 @@ Dataset load_experiment_input(const ExperimentInput& input, const PipelineConfig
         PipelineConfig sim_only;
         sim_only.seed = config.seed;
         sim_only.simulator = config.simulator;
-        const std::string tag =
-            fmt::format("{}_seed{}_{:08x}.h5", preset, config.seed,
-                        text_hash(to_yaml(sim_only)) & 0xffffffffULL);
+        const std::string tag = fmt::format("{}_seed{}_{:08x}.h5", preset, config.seed,
+                                            text_hash(to_yaml(sim_only)) & 0xffffffffULL);
         path = (cache_dir / tag).string();
         if (std::filesystem::exists(path)) {
             data = io::read_dataset_h5(path);
@@ -97,10 +102,10 @@ Dataset load_experiment_input(const ExperimentInput& input, const PipelineConfig
             std::filesystem::create_directories(cache_dir);
             const auto t0 = std::chrono::steady_clock::now();
             data = simulate_preset(preset, config.seed, config.simulator);
-            spdlog::info("simulated {}: {} scans, {} points in {:.1f} s", preset, data.scans.size(),
-                         data.total_points(),
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                             .count());
+            spdlog::info(
+                "simulated {}: {} scans, {} points in {:.1f} s", preset, data.scans.size(),
+                data.total_points(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             io::write_dataset_h5(path, data, to_yaml(sim_only));
         }
     } else {
@@ -139,8 +144,10 @@ double model_runtime_s(const io::ModelFile& model) {
     return 0.0;
 }
 
-ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path& dir,
-                                const std::filesystem::path& cache_dir, bool show_progress) {
+ExperimentResult run_experiment(const Experiment& e,
+                                const std::filesystem::path& dir,
+                                const std::filesystem::path& cache_dir,
+                                bool show_progress) {
     if (e.name.empty() || e.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrs"
                                                    "tuvwxyz0123456789_.-") != std::string::npos)
         throw std::runtime_error("experiment name '" + e.name +
@@ -175,7 +182,8 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
         options.checkpoints.path = result.files.model.string() + ".ckpt";
         options.checkpoints.every_rounds = e.checkpoint_every;
         if (std::filesystem::exists(options.checkpoints.path)) {
-            resume = std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
+            resume =
+                std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
             check_checkpoint_matches(*resume, options.checkpoints.path, config, data);
             options.checkpoints.resume = resume.get();
             spdlog::info("{}: resuming from {}", e.name, options.checkpoints.path);
@@ -192,11 +200,12 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
     io::write_model_file(result.files.model.string(), run.file);
     if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
     const Metrics& m = run.file.metrics;
-    spdlog::info("{}: |A| {}, |M| {}, compression {:.1f} %, inliers/outliers {:.1f}/{:.1f} % at "
-                 "2 sigma, {:.1f} s",
-                 e.name, m.alphabet_size, m.instances, 100.0 * m.compression_rate,
-                 100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
-                 model_runtime_s(run.file));
+    spdlog::info(
+        "{}: |A| {}, |M| {}, compression {:.1f} %, inliers/outliers {:.1f}/{:.1f} % at "
+        "2 sigma, {:.1f} s",
+        e.name, m.alphabet_size, m.instances, 100.0 * m.compression_rate,
+        100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
+        model_runtime_s(run.file));
     result.file = std::move(run.file);
     return result;
 }

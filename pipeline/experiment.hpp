@@ -29,24 +29,26 @@ namespace recur3d::pipeline {
 /// Where an experiment's data comes from: a file or folder that io::read_dataset reads, or a
 /// simulator preset ("preset:NAME", simulated with the config's seed and simulator section).
 struct ExperimentInput {
-    std::string source;          ///< path, or "preset:NAME"
-    std::size_t max_scans = 0;   ///< 0 = every scan; else only the first max_scans scans
+    std::string source;         ///< path, or "preset:NAME"
+    std::size_t max_scans = 0;  ///< 0 = every scan; else only the first max_scans scans
 };
 
 /// Loads (or simulates) the data. Simulated presets are cached as HDF5 data sets in
 /// `cache_dir` under a name made of the preset, the seed and a hash of the simulator section,
 /// so a sweep or a rerun simulates each scene once. Throws std::runtime_error naming the input.
-Dataset load_experiment_input(const ExperimentInput& input, const PipelineConfig& config,
-                              const std::filesystem::path& cache_dir, std::string* data_path);
+Dataset load_experiment_input(const ExperimentInput& input,
+                              const PipelineConfig& config,
+                              const std::filesystem::path& cache_dir,
+                              std::string* data_path);
 
 /// One run.
 struct Experiment {
-    std::string name;              ///< stem of every output file; [A-Za-z0-9_.-]+
+    std::string name;  ///< stem of every output file; [A-Za-z0-9_.-]+
     ExperimentInput input;
     PipelineConfig config;
-    std::string alphabet_model;    ///< "" = learn; else the model file whose alphabet encodes
-    PictureOptions picture;        ///< view of the rendered pictures (e.g. a z slab to cut a ceiling)
-    bool pictures = true;          ///< write the PLY, the pictures and the gallery
+    std::string alphabet_model;  ///< "" = learn; else the model file whose alphabet encodes
+    PictureOptions picture;      ///< view of the rendered pictures (e.g. a z slab to cut a ceiling)
+    bool pictures = true;        ///< write the PLY, the pictures and the gallery
     std::size_t gallery_words = 16;
     std::size_t checkpoint_every = 25;  ///< rounds between checkpoints (0 = only on a signal)
 };
@@ -59,7 +61,7 @@ ExperimentFiles experiment_files(const std::filesystem::path& dir, const std::st
 
 /// What a run left behind.
 struct ExperimentResult {
-    io::ModelFile file;     ///< the model file's contents (read back if it was reused)
+    io::ModelFile file;  ///< the model file's contents (read back if it was reused)
     ExperimentFiles files;
     std::string data_path;  ///< the data set that was modelled (cache file for presets)
     bool reused = false;    ///< the model file was there already and matched: nothing was rerun
@@ -69,8 +71,10 @@ struct ExperimentResult {
 /// but was made with another config or input is an error (never overwritten silently), as is a
 /// checkpoint that does not match. Interrupted (SIGINT/SIGTERM) propagates after the checkpoint
 /// is written.
-ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path& dir,
-                                const std::filesystem::path& cache_dir, bool show_progress);
+ExperimentResult run_experiment(const Experiment& e,
+                                const std::filesystem::path& dir,
+                                const std::filesystem::path& cache_dir,
+                                bool show_progress);
 
 /// Whether a config stored as YAML (a model file's) has the same effective settings as `config`:
 /// compared after parsing, so keys added to the config since the file was written (which take

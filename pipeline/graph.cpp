@@ -67,42 +67,47 @@ public:
         flow::limiter_node<ScanMsg> limiter(g, kScansInFlight);
         flow::function_node<ScanMsg, FeaturesMsg> features(
             g, flow::unlimited, [&](const ScanMsg& m) {
-                return FeaturesMsg{m.index, std::make_shared<const ScanFeatures>(extract_scan_features(
-                                                data_.scans[m.index],
-                                                static_cast<std::uint32_t>(m.index),
-                                                config_.features))};
+                return FeaturesMsg{m.index,
+                                   std::make_shared<const ScanFeatures>(extract_scan_features(
+                                       data_.scans[m.index], static_cast<std::uint32_t>(m.index),
+                                       config_.features))};
             });
-        flow::sequencer_node<FeaturesMsg> sequencer(g, [](const FeaturesMsg& m) { return m.index; });
-        using CollectNode = flow::multifunction_node<FeaturesMsg, std::tuple<flow::continue_msg, DoneMsg>>;
-        CollectNode collect(g, flow::serial, [&](const FeaturesMsg& m, CollectNode::output_ports_type& out) {
-            per_scan_[m.index] = m.features;
-            std::get<0>(out).try_put(flow::continue_msg{});  // frees a limiter slot
-            if (m.index + 1 == data_.scans.size()) std::get<1>(out).try_put(DoneMsg{});
-        });
+        flow::sequencer_node<FeaturesMsg> sequencer(g,
+                                                    [](const FeaturesMsg& m) { return m.index; });
+        using CollectNode =
+            flow::multifunction_node<FeaturesMsg, std::tuple<flow::continue_msg, DoneMsg>>;
+        CollectNode collect(
+            g, flow::serial, [&](const FeaturesMsg& m, CollectNode::output_ports_type& out) {
+                per_scan_[m.index] = m.features;
+                std::get<0>(out).try_put(flow::continue_msg{});  // frees a limiter slot
+                if (m.index + 1 == data_.scans.size()) std::get<1>(out).try_put(DoneMsg{});
+            });
         flow::function_node<DoneMsg, RoundMsg> setup(g, flow::serial, [&](const DoneMsg&) {
             setup_learning(t_start);
             return RoundMsg{0};
         });
         using SamplerNode = flow::multifunction_node<RoundMsg, std::tuple<BatchMsg, DoneMsg>>;
-        SamplerNode sampler(g, flow::serial, [&](const RoundMsg&, SamplerNode::output_ports_type& out) {
-            if (session_ && !session_->finished()) {
-                const auto batch = session_->next_batch();
-                std::get<0>(out).try_put(BatchMsg{{batch.begin(), batch.end()}});
-            } else {
-                detail::add_timing(result_, options_.fixed_alphabet ? "model" : "learning",
-                                   seconds_since(t_learning_));
-                std::get<1>(out).try_put(DoneMsg{});
-            }
-        });
+        SamplerNode sampler(
+            g, flow::serial, [&](const RoundMsg&, SamplerNode::output_ports_type& out) {
+                if (session_ && !session_->finished()) {
+                    const auto batch = session_->next_batch();
+                    std::get<0>(out).try_put(BatchMsg{{batch.begin(), batch.end()}});
+                } else {
+                    detail::add_timing(result_, options_.fixed_alphabet ? "model" : "learning",
+                                       seconds_since(t_learning_));
+                    std::get<1>(out).try_put(DoneMsg{});
+                }
+            });
         // One node whose body runs tbb::parallel_for over the round's candidates (slot i for
         // candidate i), so the result does not depend on the thread count.
-        flow::function_node<BatchMsg, EvaluatedMsg> evaluate(g, flow::serial, [&](const BatchMsg& b) {
-            return EvaluatedMsg{learner_->evaluate(b.candidates)};
-        });
-        flow::function_node<EvaluatedMsg, RoundMsg> accept(g, flow::serial, [&](const EvaluatedMsg& e) {
-            session_->complete(e.terms);
-            return RoundMsg{};
-        });
+        flow::function_node<BatchMsg, EvaluatedMsg> evaluate(
+            g, flow::serial,
+            [&](const BatchMsg& b) { return EvaluatedMsg{learner_->evaluate(b.candidates)}; });
+        flow::function_node<EvaluatedMsg, RoundMsg> accept(g, flow::serial,
+                                                           [&](const EvaluatedMsg& e) {
+                                                               session_->complete(e.terms);
+                                                               return RoundMsg{};
+                                                           });
         flow::function_node<DoneMsg, DoneMsg> refine(g, flow::serial, [&](const DoneMsg& d) {
             detail::refine(*learner_, config_, result_);
             return d;
@@ -117,9 +122,8 @@ public:
                            result_);
             return d;
         });
-        flow::function_node<DoneMsg> write(g, flow::serial, [&](const DoneMsg&) {
-            detail::write(options_, result_);
-        });
+        flow::function_node<DoneMsg> write(
+            g, flow::serial, [&](const DoneMsg&) { detail::write(options_, result_); });
 
         // Connect nodes
         flow::make_edge(scans, limiter);
@@ -155,13 +159,12 @@ private:
         result_.feature_count = features_.features.size();
 
         t_learning_ = Clock::now();
-        learner_ = std::make_unique<AlphabetLearner>(data_, features_.features,
-                                                     learner_settings(config_),
-                                                     options_.fixed_alphabet);
+        learner_ = std::make_unique<AlphabetLearner>(
+            data_, features_.features, learner_settings(config_), options_.fixed_alphabet);
         if (options_.fixed_alphabet != nullptr) return;  // encode: no rounds
-        session_ = std::make_unique<LearningSession>(*learner_, config_, data_,
-                                                     options_.input_path, options_.show_progress,
-                                                     options_.on_round, options_.checkpoints);
+        session_ = std::make_unique<LearningSession>(*learner_, config_, data_, options_.input_path,
+                                                     options_.show_progress, options_.on_round,
+                                                     options_.checkpoints);
     }
 
     const Dataset& data_;

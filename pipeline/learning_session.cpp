@@ -22,8 +22,10 @@ void install_interrupt_handlers() {
     std::signal(SIGTERM, on_signal);
 }
 
-void check_checkpoint_matches(const io::Checkpoint& c, const std::string& checkpoint_path,
-                              const PipelineConfig& config, const Dataset& data) {
+void check_checkpoint_matches(const io::Checkpoint& c,
+                              const std::string& checkpoint_path,
+                              const PipelineConfig& config,
+                              const Dataset& data) {
     if (c.config_yaml != to_yaml(config))
         throw std::runtime_error(checkpoint_path +
                                  ": checkpoint was written with another config; refusing to "
@@ -45,8 +47,8 @@ std::vector<std::uint32_t> candidate_sequence(const PipelineConfig& config,
         if (features[f].support >= config.learning.min_candidate_support)
             eligible.push_back(static_cast<std::uint32_t>(f));
     if (eligible.size() < features.size())
-        spdlog::info("{} of {} features have support >= {} and can be candidates",
-                     eligible.size(), features.size(), config.learning.min_candidate_support);
+        spdlog::info("{} of {} features have support >= {} and can be candidates", eligible.size(),
+                     features.size(), config.learning.min_candidate_support);
     std::vector<std::uint32_t> sequence =
         draw_candidate_sequence(config.seed, static_cast<std::uint32_t>(eligible.size()),
                                 static_cast<std::uint32_t>(config.learning.max_candidates));
@@ -56,9 +58,12 @@ std::vector<std::uint32_t> candidate_sequence(const PipelineConfig& config,
 
 }  // namespace
 
-LearningSession::LearningSession(AlphabetLearner& learner, const PipelineConfig& config,
-                                 const Dataset& data, const std::string& input_path,
-                                 bool show_progress, RoundCallback on_round,
+LearningSession::LearningSession(AlphabetLearner& learner,
+                                 const PipelineConfig& config,
+                                 const Dataset& data,
+                                 const std::string& input_path,
+                                 bool show_progress,
+                                 RoundCallback on_round,
                                  const CheckpointOptions& checkpoints)
     : learner_(learner),
       config_yaml_(to_yaml(config)),
@@ -78,10 +83,9 @@ LearningSession::LearningSession(AlphabetLearner& learner, const PipelineConfig&
         history_ = checkpoints.resume->history;
         loop_ = std::make_unique<LearningLoop>(sequence_, config.learning,
                                                checkpoints.resume->progress);
-        spdlog::info("resumed at round {} ({} candidates done, |A| {})",
-                     checkpoints.resume->progress.round,
-                     checkpoints.resume->progress.candidates_done,
-                     learner_.alphabet().words.size());
+        spdlog::info(
+            "resumed at round {} ({} candidates done, |A| {})", checkpoints.resume->progress.round,
+            checkpoints.resume->progress.candidates_done, learner_.alphabet().words.size());
     } else {
         loop_ = std::make_unique<LearningLoop>(sequence_, config.learning);
         keep(loop_->record(learner_, -1));
@@ -96,8 +100,8 @@ void LearningSession::complete(std::span<const BicTerms> terms) {
         write_checkpoint();
     if (const int sig = g_interrupt_signal.load(); sig != 0) {
         if (checkpoints_.path.empty())
-            throw Interrupted("interrupted by signal " + std::to_string(sig) +
-                              " at round " + std::to_string(round) + " (no checkpoint file set)");
+            throw Interrupted("interrupted by signal " + std::to_string(sig) + " at round " +
+                              std::to_string(round) + " (no checkpoint file set)");
         write_checkpoint();
         throw Interrupted("interrupted by signal " + std::to_string(sig) + " at round " +
                           std::to_string(round) + "; checkpoint written to " + checkpoints_.path +

@@ -30,8 +30,8 @@ struct Interrupted : std::runtime_error {
 
 /// Checkpointing of a learning run.
 struct CheckpointOptions {
-    std::string path;                 ///< checkpoint file; "" = no checkpoints
-    std::size_t every_rounds = 0;     ///< write every this many rounds; 0 = only on a signal
+    std::string path;                        ///< checkpoint file; "" = no checkpoints
+    std::size_t every_rounds = 0;            ///< write every this many rounds; 0 = only on a signal
     const io::Checkpoint* resume = nullptr;  ///< continue from this state
 };
 
@@ -40,8 +40,12 @@ struct CheckpointOptions {
 /// progress, writes checkpoints and stops on a signal.
 class LearningSession {
 public:
-    LearningSession(AlphabetLearner& learner, const PipelineConfig& config, const Dataset& data,
-                    const std::string& input_path, bool show_progress, RoundCallback on_round,
+    LearningSession(AlphabetLearner& learner,
+                    const PipelineConfig& config,
+                    const Dataset& data,
+                    const std::string& input_path,
+                    bool show_progress,
+                    RoundCallback on_round,
                     const CheckpointOptions& checkpoints);
 
     bool finished() const { return loop_->finished(); }
@@ -69,7 +73,9 @@ private:
 };
 
 /// Checks that a checkpoint belongs to this run (same config and input); throws otherwise.
-void check_checkpoint_matches(const io::Checkpoint& c, const std::string& checkpoint_path,
-                              const PipelineConfig& config, const Dataset& data);
+void check_checkpoint_matches(const io::Checkpoint& c,
+                              const std::string& checkpoint_path,
+                              const PipelineConfig& config,
+                              const Dataset& data);
 
 }  // namespace recur3d::pipeline

@@ -29,7 +29,7 @@ struct ModelCommandOptions {
     bool seed_given = false;
     bool serial = false;
     bool json = false;
-    std::string checkpoint;           // "" = OUT.ckpt
+    std::string checkpoint;  // "" = OUT.ckpt
     std::size_t checkpoint_every = 25;
     bool resume = false;
 };
@@ -41,14 +41,17 @@ Dataset load_input(const std::string& path, const PipelineConfig& config) {
 }
 
 void log_config(const PipelineConfig& config) {
-    spdlog::info("config: delta {} m, lambda {}, {} candidates ({} per round), criterion {}, seed {}",
-                 config.features.delta_m, config.likelihood.lambda, config.learning.max_candidates,
-                 config.learning.candidates_per_round, config.likelihood.criterion, config.seed);
+    spdlog::info(
+        "config: delta {} m, lambda {}, {} candidates ({} per round), criterion {}, seed {}",
+        config.features.delta_m, config.likelihood.lambda, config.learning.max_candidates,
+        config.learning.candidates_per_round, config.likelihood.criterion, config.seed);
     spdlog::debug("effective config:\n{}", to_yaml(config));
 }
 
-void write_coloured_ply(const std::string& path, const io::ModelFile& model,
-                        const Reconstruction& r, const PointCloud* uncovered) {
+void write_coloured_ply(const std::string& path,
+                        const io::ModelFile& model,
+                        const Reconstruction& r,
+                        const PointCloud* uncovered) {
     const auto coloured = colour_reconstruction(
         r, most_frequent_word(model.model, model.alphabet.words.size()), uncovered);
     io::write_ply(path, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
@@ -84,7 +87,8 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
         if (o.resume) {
             if (!std::filesystem::exists(options.checkpoints.path))
                 throw std::runtime_error("--resume: no checkpoint at " + options.checkpoints.path);
-            resume = std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
+            resume =
+                std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
             check_checkpoint_matches(*resume, options.checkpoints.path, config, data);
             options.checkpoints.resume = resume.get();
         } else if (std::filesystem::exists(options.checkpoints.path)) {
@@ -101,11 +105,12 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
     const Metrics& m = result.file.metrics;
     spdlog::info("features: {} ({} interest, {} uniform)", result.feature_count,
                  result.features.interest, result.features.uniform);
-    spdlog::info("|A| {}, |M| {}, compression {:.1f} %, inliers {:.1f} % / outliers {:.1f} % at "
-                 "2 sigma ({:.1f} % / {:.1f} % at sigma)",
-                 m.alphabet_size, m.instances, 100.0 * m.compression_rate,
-                 100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
-                 100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate);
+    spdlog::info(
+        "|A| {}, |M| {}, compression {:.1f} %, inliers {:.1f} % / outliers {:.1f} % at "
+        "2 sigma ({:.1f} % / {:.1f} % at sigma)",
+        m.alphabet_size, m.instances, 100.0 * m.compression_rate, 100.0 * m.at_2sigma.inlier_rate,
+        100.0 * m.at_2sigma.outlier_rate, 100.0 * m.at_sigma.inlier_rate,
+        100.0 * m.at_sigma.outlier_rate);
     if (!o.ply.empty()) write_coloured_ply(o.ply, result.file, result.reconstruction, nullptr);
     return 0;
 }
@@ -136,9 +141,10 @@ int run_evaluate(const ModelCommandOptions& o) {
     }
     const Dataset data = load_input(o.input, config);
     if (io::dataset_hash(data) != model.input_hash)
-        spdlog::warn("{} is not the input the model was made from ({}); the instances were "
-                     "placed for that data",
-                     o.input, model.input_path);
+        spdlog::warn(
+            "{} is not the input the model was made from ({}); the instances were "
+            "placed for that data",
+            o.input, model.input_path);
     const Evaluation e = evaluate_model(model, data, config);
     std::cout << (o.json ? metrics_json(model, e) : metrics_text(model, e));
     return 0;

@@ -27,7 +27,8 @@ std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& pa
         "inliers (2 sigma) | outliers (2 sigma) | runtime |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n"
         "| paper: %s | %d | %.2f m | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | | | %s |\n"
-        "| recur3d | %zu | %.2f m | %zu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% "
+        "| recur3d | %zu | %.2f m | %zu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f "
+        "%% "
         "| %s |\n",
         paper.data_set, paper.alphabet_size, paper.delta_m, paper.instances,
         100.0 * paper.compression_rate, 100.0 * paper.gzip_rate, 100.0 * paper.inliers,

@@ -22,12 +22,12 @@ struct PaperRow {
     const char* runtime;
 };
 
-inline constexpr PaperRow kPaperSingleScene{"single indoor scene (53,408 pts)", 70, 0.10, 6337,
-                                            0.355, 0.333, 0.952, 0.073, "7 min"};
-inline constexpr PaperRow kPaperCorridor{"corridor, 31 scans", 114, 0.10, 123930,
-                                         0.155, 0.198, 0.981, 0.104, "66 min"};
-inline constexpr PaperRow kPaperOutdoor{"360° outdoor", 410, 0.25, 115995,
-                                        0.206, 0.202, 0.872, 0.082, "12.5 h"};
+inline constexpr PaperRow kPaperSingleScene{
+    "single indoor scene (53,408 pts)", 70, 0.10, 6337, 0.355, 0.333, 0.952, 0.073, "7 min"};
+inline constexpr PaperRow kPaperCorridor{
+    "corridor, 31 scans", 114, 0.10, 123930, 0.155, 0.198, 0.981, 0.104, "66 min"};
+inline constexpr PaperRow kPaperOutdoor{"360° outdoor", 410,   0.25,  115995,  0.206,
+                                        0.202,          0.872, 0.082, "12.5 h"};
 
 /// The paper's scene rebuilding (IV-B): the second corridor scene encoded with the first's
 /// alphabet.

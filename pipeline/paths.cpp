@@ -54,8 +54,8 @@ std::string source_commit() {
     const std::string commit =
         first_line_of("git -C " + dir + " rev-parse --short=12 HEAD 2>/dev/null");
     if (commit.empty()) return "unknown";
-    const std::string dirty = first_line_of("git -C " + dir +
-                                            " status --porcelain --untracked-files=no 2>/dev/null");
+    const std::string dirty =
+        first_line_of("git -C " + dir + " status --porcelain --untracked-files=no 2>/dev/null");
     return dirty.empty() ? commit : commit + "-dirty";
 }
 

@@ -42,7 +42,8 @@ std::string Progress::line(std::size_t done, const std::string& detail) const {
     const double eta =
         rate > 0.0 && total_ >= done ? static_cast<double>(total_ - done) / rate : NAN;
     char buf[160];
-    const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    const double pct =
+        total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
     std::snprintf(buf, sizeof buf, "%s %zu/%zu (%.0f%%) %.2f/s ETA %s", label_.c_str(), done,
                   total_, pct, rate, format_duration(eta).c_str());
     std::string out = buf;

@@ -7,7 +7,8 @@
 
 namespace recur3d::pipeline {
 
-std::vector<std::uint32_t> draw_candidate_sequence(std::uint64_t seed, std::uint32_t n,
+std::vector<std::uint32_t> draw_candidate_sequence(std::uint64_t seed,
+                                                   std::uint32_t n,
                                                    std::uint32_t count) {
     count = std::min(count, n);
     std::vector<std::uint32_t> all(n);

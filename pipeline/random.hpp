@@ -34,7 +34,8 @@ private:
 /// The order in which learning tries features as candidate words: the first `count` entries
 /// of a seeded Fisher–Yates shuffle of 0..n−1 (each feature at most once). Drawn in the driver,
 /// never inside parallel code, so the learned alphabet does not depend on the thread count.
-std::vector<std::uint32_t> draw_candidate_sequence(std::uint64_t seed, std::uint32_t n,
+std::vector<std::uint32_t> draw_candidate_sequence(std::uint64_t seed,
+                                                   std::uint32_t n,
                                                    std::uint32_t count);
 
 }  // namespace recur3d::pipeline

@@ -54,8 +54,8 @@ YAML::Node load_yaml_file(const std::filesystem::path& path, const std::string& 
     try {
         return YAML::LoadFile(path.string());
     } catch (const YAML::Exception& e) {
-        throw std::runtime_error(path.string() + ": not a readable YAML " + what + " (" +
-                                 e.what() + ")");
+        throw std::runtime_error(path.string() + ": not a readable YAML " + what + " (" + e.what() +
+                                 ")");
     }
 }
 

@@ -25,13 +25,16 @@
 namespace recur3d::pipeline {
 namespace {
 
-[[noreturn]] void plan_error(const std::filesystem::path& path, const std::string& where,
+[[noreturn]] void plan_error(const std::filesystem::path& path,
+                             const std::string& where,
                              const std::string& problem) {
     throw std::runtime_error(path.string() + ": " + where + ": " + problem);
 }
 
-void check_keys(const YAML::Node& node, const std::set<std::string>& allowed,
-                const std::filesystem::path& path, const std::string& where) {
+void check_keys(const YAML::Node& node,
+                const std::set<std::string>& allowed,
+                const std::filesystem::path& path,
+                const std::string& where) {
     if (!node.IsMap()) plan_error(path, where, "expected a mapping");
     for (const auto& kv : node) {
         const auto key = kv.first.as<std::string>();
@@ -39,7 +42,8 @@ void check_keys(const YAML::Node& node, const std::set<std::string>& allowed,
     }
 }
 
-QuickSettings parse_quick(const YAML::Node& node, const std::filesystem::path& path,
+QuickSettings parse_quick(const YAML::Node& node,
+                          const std::filesystem::path& path,
                           const std::string& where) {
     QuickSettings q;
     if (!node) return q;
@@ -51,7 +55,8 @@ QuickSettings parse_quick(const YAML::Node& node, const std::filesystem::path& p
 
 // The input as ExperimentInput::source: presets as they are, real:REL under the real-data
 // folder, other paths relative to the plan's folder.
-std::string resolve_input(const std::string& input, const std::filesystem::path& plan_dir,
+std::string resolve_input(const std::string& input,
+                          const std::filesystem::path& plan_dir,
                           const std::filesystem::path& real_data) {
     if (input.starts_with("preset:")) return input;
     if (input.starts_with("real:")) return (real_data / input.substr(5)).string();
@@ -60,7 +65,8 @@ std::string resolve_input(const std::string& input, const std::filesystem::path&
 }
 
 std::string config_label(const PlanEntry& e, bool quick, const QuickSettings& global_quick) {
-    std::string s = e.config.empty() ? "defaults" : std::filesystem::path(e.config).filename().string();
+    std::string s =
+        e.config.empty() ? "defaults" : std::filesystem::path(e.config).filename().string();
     for (const auto& o : e.overrides) s += " " + o;
     if (quick) {
         for (const auto& o : global_quick.overrides) s += " " + o;
@@ -92,8 +98,10 @@ std::string header(const std::string& title, const RunInfo& info) {
     return o.str();
 }
 
-void write_table1(const std::filesystem::path& out, const std::vector<ReproduceRow>& rows,
-                  const RunInfo& info, const QuickSettings& global_quick) {
+void write_table1(const std::filesystem::path& out,
+                  const std::vector<ReproduceRow>& rows,
+                  const RunInfo& info,
+                  const QuickSettings& global_quick) {
     std::ostringstream md;
     md << header("Table I reproduced", info)
        << "Inliers and outliers at sigma are the paper's definition; at 2 sigma (one beam "
@@ -125,13 +133,13 @@ void write_table1(const std::filesystem::path& out, const std::vector<ReproduceR
         const double runtime = model_runtime_s(f);
         md << "| " << e.name << " | " << md_cell(e.input) << " ("
            << (r.max_scans > 0 ? fmt::format("first {} scans, ", r.max_scans) : "")
-           << thousands(m.data_points) << " pts) | " << m.alphabet_size << " | " << fmt::format("{:.2f} m", f.alphabet.delta_m)
-           << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
-           << percent(m.gzip_rate) << " | " << percent(m.at_sigma.inlier_rate) << " | "
-           << percent(m.at_sigma.outlier_rate) << " | " << percent(m.at_2sigma.inlier_rate)
-           << " | " << percent(m.at_2sigma.outlier_rate) << " | "
-           << Progress::format_duration(runtime) << (r.result.reused ? " (earlier run)" : "")
-           << " | " << md_cell(cfg) << " |\n";
+           << thousands(m.data_points) << " pts) | " << m.alphabet_size << " | "
+           << fmt::format("{:.2f} m", f.alphabet.delta_m) << " | " << thousands(m.instances)
+           << " | " << percent(m.compression_rate) << " | " << percent(m.gzip_rate) << " | "
+           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
+           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
+           << " | " << Progress::format_duration(runtime)
+           << (r.result.reused ? " (earlier run)" : "") << " | " << md_cell(cfg) << " |\n";
         if (paper != nullptr)
             md << "| *paper: " << paper->data_set << "* | | " << paper->alphabet_size << " | "
                << fmt::format("{:.2f} m", paper->delta_m) << " | "
@@ -140,14 +148,13 @@ void write_table1(const std::filesystem::path& out, const std::vector<ReproduceR
                << percent(paper->inliers) << " | " << percent(paper->outliers) << " | | | "
                << paper->runtime << " | |\n";
         // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
-        csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                           csv_field(e.name), csv_field(e.section),
-                           r.result.reused ? "reused" : "done", csv_field(e.input), m.data_points,
-                           f.command, m.alphabet_size, f.alphabet.delta_m, m.instances,
-                           m.compression_rate, m.gzip_rate, m.at_sigma.inlier_rate,
-                           m.at_sigma.outlier_rate, m.at_2sigma.inlier_rate,
-                           m.at_2sigma.outlier_rate, f.bic, runtime, info.quick ? 1 : 0,
-                           csv_field(cfg));
+        csv << fmt::format(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(e.name),
+            csv_field(e.section), r.result.reused ? "reused" : "done", csv_field(e.input),
+            m.data_points, f.command, m.alphabet_size, f.alphabet.delta_m, m.instances,
+            m.compression_rate, m.gzip_rate, m.at_sigma.inlier_rate, m.at_sigma.outlier_rate,
+            m.at_2sigma.inlier_rate, m.at_2sigma.outlier_rate, f.bic, runtime, info.quick ? 1 : 0,
+            csv_field(cfg));
         if (paper != nullptr)
             csv << fmt::format(",{},{},{},{},{},{},{},{},{}", csv_field(paper->data_set),
                                paper->alphabet_size, paper->delta_m, paper->instances,
@@ -161,7 +168,8 @@ void write_table1(const std::filesystem::path& out, const std::vector<ReproduceR
     io::write_file_atomic((out / "table1.csv").string(), csv.str());
 }
 
-void write_rebuild(const std::filesystem::path& out, const std::vector<ReproduceRow>& rows,
+void write_rebuild(const std::filesystem::path& out,
+                   const std::vector<ReproduceRow>& rows,
                    const RunInfo& info) {
     std::ostringstream md;
     md << header("Scene rebuilding reproduced", info)
@@ -173,16 +181,16 @@ void write_rebuild(const std::filesystem::path& out, const std::vector<Reproduce
     for (const ReproduceRow& r : rows) {
         if (r.entry.alphabet_from.empty()) continue;
         if (r.skipped) {
-            md << "| " << r.entry.name << " | " << r.entry.alphabet_from << " | skipped: "
-               << md_cell(r.note) << " | | | | | | |\n";
+            md << "| " << r.entry.name << " | " << r.entry.alphabet_from
+               << " | skipped: " << md_cell(r.note) << " | | | | | | |\n";
             continue;
         }
         const Metrics& m = r.result.file.metrics;
         md << "| " << r.entry.name << " | " << r.entry.alphabet_from << " | " << m.alphabet_size
            << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
-           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate)
-           << " | " << percent(m.at_2sigma.inlier_rate) << " | "
-           << percent(m.at_2sigma.outlier_rate) << " |\n";
+           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
+           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
+           << " |\n";
         if (r.entry.paper == "rebuild")
             md << "| *paper: second corridor scene* | single scene | 70 | "
                << thousands(static_cast<std::size_t>(kPaperRebuild.instances)) << " | | "
@@ -234,11 +242,12 @@ Plan load_plan(const std::filesystem::path& path) {
             e.quick = parse_quick(n["quick"], path, where + ": quick");
             if (!names.insert(e.name).second) plan_error(path, where, "name used twice");
             if (!e.alphabet_from.empty() && !names.contains(e.alphabet_from))
-                plan_error(path, where, "alphabet_from '" + e.alphabet_from +
-                                            "' names no earlier experiment");
-            if (!e.paper.empty() && e.paper != "rebuild" && paper_row(e.paper) == nullptr)
                 plan_error(path, where,
-                           "paper '" + e.paper + "': use single_scene, corridor, outdoor or rebuild");
+                           "alphabet_from '" + e.alphabet_from + "' names no earlier experiment");
+            if (!e.paper.empty() && e.paper != "rebuild" && paper_row(e.paper) == nullptr)
+                plan_error(
+                    path, where,
+                    "paper '" + e.paper + "': use single_scene, corridor, outdoor or rebuild");
             if (!e.z_range.empty() && (e.z_range.size() != 2 || !(e.z_range[1] > e.z_range[0])))
                 plan_error(path, where, "z_range needs [min, max] with min < max");
             if (!e.config.empty() && !std::filesystem::exists(e.config))
@@ -293,7 +302,8 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
         }
         e.config = config.resolve();
         row.max_scans = e.input.max_scans;
-        if (!entry.alphabet_from.empty()) e.alphabet_model = models.at(entry.alphabet_from).string();
+        if (!entry.alphabet_from.empty())
+            e.alphabet_model = models.at(entry.alphabet_from).string();
         if (entry.z_range.size() == 2) {
             e.picture.min_z_m = entry.z_range[0];
             e.picture.max_z_m = entry.z_range[1];
@@ -315,7 +325,8 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
     info.threads = tbb::this_task_arena::max_concurrency();
     info.quick = options.quick;
     info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    for (const auto& o : plan.quick.overrides) info.quick_settings += (info.quick_settings.empty() ? "" : ", ") + o;
+    for (const auto& o : plan.quick.overrides)
+        info.quick_settings += (info.quick_settings.empty() ? "" : ", ") + o;
     write_table1(options.out, rows, info, plan.quick);
     write_rebuild(options.out, rows, info);
     spdlog::info("reproduce: wrote {}/table1.md, table1.csv, rebuild.md in {}",
@@ -336,19 +347,26 @@ void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Acti
         "reproduce",
         "the paper's Table I, scene rebuilding and figures: every experiment of a plan file, "
         "then table1.md/.csv, rebuild.md, plots and pictures");
-    cmd->add_option("--plan", o->plan, "plan file (default: configs/reproduce.yaml of the source tree)");
-    cmd->add_option("--out,-o", o->out, "output folder (default results/paper, or results/paper_quick with --quick)");
-    cmd->add_flag("--quick", o->quick, "reduced budgets (the plan's quick settings), minutes not hours");
-    cmd->add_option("--real-data", o->real_data, "folder of the real scans (default: the plan's real_data)");
+    cmd->add_option("--plan", o->plan,
+                    "plan file (default: configs/reproduce.yaml of the source tree)");
+    cmd->add_option("--out,-o", o->out,
+                    "output folder (default results/paper, or results/paper_quick with --quick)");
+    cmd->add_flag("--quick", o->quick,
+                  "reduced budgets (the plan's quick settings), minutes not hours");
+    cmd->add_option("--real-data", o->real_data,
+                    "folder of the real scans (default: the plan's real_data)");
     cmd->add_flag("--no-plots", o->no_plots, "skip the matplotlib plots");
     cmd->callback([o, &global, &action] {
         action = [o, &global] {
             const std::filesystem::path plan_path =
-                o->plan.empty() ? source_tree() / "configs" / "reproduce.yaml" : std::filesystem::path(o->plan);
-            if (!std::filesystem::exists(plan_path)) throw UsageError("plan " + plan_path.string() + " does not exist");
+                o->plan.empty() ? source_tree() / "configs" / "reproduce.yaml"
+                                : std::filesystem::path(o->plan);
+            if (!std::filesystem::exists(plan_path))
+                throw UsageError("plan " + plan_path.string() + " does not exist");
             const Plan plan = load_plan(plan_path);
             ReproduceOptions options;
-            options.out = o->out.empty() ? (o->quick ? "results/paper_quick" : "results/paper") : o->out;
+            options.out =
+                o->out.empty() ? (o->quick ? "results/paper_quick" : "results/paper") : o->out;
             options.quick = o->quick;
             options.show_progress = !global.quiet;
             options.plots = !o->no_plots;

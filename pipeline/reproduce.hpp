@@ -63,16 +63,16 @@ struct ReproduceOptions {
     std::filesystem::path out;
     bool quick = false;
     bool show_progress = true;
-    bool plots = true;                   ///< run scripts/plot_model.py for each model
-    std::filesystem::path real_data;     ///< overrides the plan's real_data if not empty
+    bool plots = true;                ///< run scripts/plot_model.py for each model
+    std::filesystem::path real_data;  ///< overrides the plan's real_data if not empty
 };
 
 /// One experiment's outcome in the tables.
 struct ReproduceRow {
     PlanEntry entry;
     bool skipped = false;
-    std::string note;         ///< why it was skipped
-    ExperimentResult result;  ///< valid unless skipped
+    std::string note;           ///< why it was skipped
+    ExperimentResult result;    ///< valid unless skipped
     std::size_t max_scans = 0;  ///< scans used if cut (quick runs), 0 = all
 };
 

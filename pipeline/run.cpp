@@ -1,5 +1,7 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
+#include "pipeline/run.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -7,7 +9,6 @@
 
 #include "io/model_file.hpp"
 #include "pipeline/progress.hpp"
-#include "pipeline/run.hpp"
 #include "stages/instance_reduction.hpp"
 #include "stages/metrics.hpp"
 #include "stages/pose_refinement.hpp"
@@ -26,7 +27,8 @@ LearnerSettings learner_settings(const PipelineConfig& config) {
 
 namespace detail {
 
-RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
+RoundCallback progress_callback(const PipelineConfig& config,
+                                const RunOptions& options,
                                 std::size_t candidates) {
     // Shared so that the std::function stays copyable; the Progress lives as long as the run.
     auto progress = std::make_shared<Progress>("learn", candidates, options.show_progress);
@@ -38,8 +40,8 @@ RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& 
                       mdl ? "MDL" : "BIC", r.bic, r.log_likelihood, r.instances);
         progress->update(r.candidates_done, detail);
         if (r.accepted_feature >= 0)
-            spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round,
-                          r.accepted_feature, detail, r.alphabet_size);
+            spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round, r.accepted_feature,
+                          detail, r.alphabet_size);
         if (user) user(r, learner);
     };
 }
@@ -58,15 +60,18 @@ void refine(AlphabetLearner& learner, const PipelineConfig& config, RunResult& r
     const BicTerms after = learner.set_instance_poses(
         refine_instance_poses(learner.cloud(), learner.sigmas(), learner.alphabet(),
                               learner.features(), words, config.refinement));
-    spdlog::info("pose refinement ({} ICP iterations): BIC {:.6g} -> {:.6g}, ln L {:.6g} -> {:.6g}, "
-                 "|R^| {} -> {}",
-                 config.refinement.iterations, before.bic, after.bic, before.log_likelihood,
-                 after.log_likelihood, before.reconstruction_size, after.reconstruction_size);
+    spdlog::info(
+        "pose refinement ({} ICP iterations): BIC {:.6g} -> {:.6g}, ln L {:.6g} -> {:.6g}, "
+        "|R^| {} -> {}",
+        config.refinement.iterations, before.bic, after.bic, before.log_likelihood,
+        after.log_likelihood, before.reconstruction_size, after.reconstruction_size);
     add_timing(result, "refinement",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
-void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,
+void reduce(AlphabetLearner& learner,
+            const PipelineConfig& config,
+            const RunOptions& options,
             RunResult& result) {
     if (!config.reduction.enabled) return;
     const auto t0 = std::chrono::steady_clock::now();
@@ -77,17 +82,22 @@ void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOpt
                                    [&](std::size_t done, std::size_t) { progress.update(done); });
     progress.finish();
     f.has_reduction = true;
-    spdlog::info("instance reduction: |M| {} -> {} ({} removed), ln L {:.6g} -> {:.6g}, "
-                 "covered points {} -> {}",
-                 f.reduction.instances_before, f.reduction.instances_after, f.reduction.removed,
-                 f.reduction.log_likelihood_before, f.reduction.log_likelihood_after,
-                 f.reduction.covered_before, f.reduction.covered_after);
+    spdlog::info(
+        "instance reduction: |M| {} -> {} ({} removed), ln L {:.6g} -> {:.6g}, "
+        "covered points {} -> {}",
+        f.reduction.instances_before, f.reduction.instances_after, f.reduction.removed,
+        f.reduction.log_likelihood_before, f.reduction.log_likelihood_after,
+        f.reduction.covered_before, f.reduction.covered_after);
     add_timing(result, "reduction",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
-void finish(const AlphabetLearner& learner, const Dataset& data, const PipelineConfig& config,
-            const RunOptions& options, std::vector<RoundRecord> history, RunResult& result) {
+void finish(const AlphabetLearner& learner,
+            const Dataset& data,
+            const PipelineConfig& config,
+            const RunOptions& options,
+            std::vector<RoundRecord> history,
+            RunResult& result) {
     const auto t0 = std::chrono::steady_clock::now();
     io::ModelFile& f = result.file;
     f.alphabet = learner.alphabet();

@@ -16,19 +16,19 @@ namespace recur3d::pipeline {
 
 /// What a learn or encode run needs besides the config.
 struct RunOptions {
-    std::string input_path;              ///< recorded in the model file
-    bool show_progress = true;           ///< progress line on the terminal
+    std::string input_path;                    ///< recorded in the model file
+    bool show_progress = true;                 ///< progress line on the terminal
     const Alphabet* fixed_alphabet = nullptr;  ///< encode: model with this alphabet, learn nothing
-    RoundCallback on_round;              ///< after every learning round (checkpoints)
-    std::string output_path;             ///< model file to write at the end ("" = none)
-    CheckpointOptions checkpoints;       ///< checkpoint file, interval, state to resume from
+    RoundCallback on_round;                    ///< after every learning round (checkpoints)
+    std::string output_path;                   ///< model file to write at the end ("" = none)
+    CheckpointOptions checkpoints;             ///< checkpoint file, interval, state to resume from
 };
 
 /// What a run produces: the model file contents and R̂ (for the PLY).
 struct RunResult {
     io::ModelFile file;
     Reconstruction reconstruction;
-    FeatureCounts features;   ///< totals over all scans
+    FeatureCounts features;  ///< totals over all scans
     std::size_t feature_count = 0;
 };
 
@@ -45,17 +45,24 @@ RunResult run_graph(const Dataset& data, const PipelineConfig& config, const Run
 /// Stages shared by both drivers once features exist (kept in one place so the two cannot drift).
 namespace detail {
 /// The per-round progress line and log.
-RoundCallback progress_callback(const PipelineConfig& config, const RunOptions& options,
+RoundCallback progress_callback(const PipelineConfig& config,
+                                const RunOptions& options,
                                 std::size_t candidates);
 /// Pose refinement (if refinement.iterations > 0): every instance's pose fitted by ICP, then
 /// the learner's state rebuilt; logs the criterion before and after.
 void refine(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result);
 /// Instance reduction (if enabled) into result.file; logs the before/after counts.
-void reduce(AlphabetLearner& learner, const PipelineConfig& config, const RunOptions& options,
+void reduce(AlphabetLearner& learner,
+            const PipelineConfig& config,
+            const RunOptions& options,
             RunResult& result);
 /// Metrics and the model file contents from a learner after learning and reduction.
-void finish(const AlphabetLearner& learner, const Dataset& data, const PipelineConfig& config,
-            const RunOptions& options, std::vector<RoundRecord> history, RunResult& result);
+void finish(const AlphabetLearner& learner,
+            const Dataset& data,
+            const PipelineConfig& config,
+            const RunOptions& options,
+            std::vector<RoundRecord> history,
+            RunResult& result);
 /// Writes result.file to options.output_path if set (PATH.tmp, then rename).
 void write(const RunOptions& options, const RunResult& result);
 /// Adds a stage's wall time to the result's timings.

@@ -101,7 +101,8 @@ int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     e.bic.log_likelihood = result.file.log_likelihood;
     e.bic.k = parameter_count(result.file.metrics.word_points, result.file.metrics.instances,
                               config.likelihood);
-    std::cout << "\n" << metrics_text(result.file, e) << "\n"
+    std::cout << "\n"
+              << metrics_text(result.file, e) << "\n"
               << paper_comparison_table(result.file, kPaperSingleScene)
               << "\nInliers/outliers at sigma cannot reach the paper's once the reconstruction is "
                  "denser than the data (DESIGN.md, Metrics); compare the 2 sigma columns.\n"

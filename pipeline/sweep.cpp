@@ -31,9 +31,7 @@ namespace {
 
 std::filesystem::path points_dir(const std::filesystem::path& out) { return out / "points"; }
 
-bool in_shard(std::size_t index, const Shard& shard) {
-    return index % shard.count == shard.index;
-}
+bool in_shard(std::size_t index, const Shard& shard) { return index % shard.count == shard.index; }
 
 // Logs also go to OUT/sweep.log (appended, so a restarted sweep keeps the night's history), at
 // info level even with --quiet; the terminal keeps its level.
@@ -54,7 +52,8 @@ struct PointRow {
     io::ModelFile file;
 };
 
-void write_tables(const Sweep& sweep, const std::filesystem::path& out,
+void write_tables(const Sweep& sweep,
+                  const std::filesystem::path& out,
                   const std::vector<PointRow>& rows) {
     std::ostringstream csv;
     csv << "point";
@@ -68,7 +67,8 @@ void write_tables(const Sweep& sweep, const std::filesystem::path& out,
        << "- made by `recur3d sweep` (report written " << now_utc() << ")\n"
        << "- machine: " << machine_description()
        << "; threads: " << tbb::this_task_arena::max_concurrency()
-       << "\n- commit (when the report was written): " << source_commit() << "\n- input: " << sweep.input.source
+       << "\n- commit (when the report was written): " << source_commit()
+       << "\n- input: " << sweep.input.source
        << (sweep.input.max_scans > 0 ? fmt::format(" (first {} scans)", sweep.input.max_scans) : "")
        << "; " << sweep.points.size() << " points\n\n"
        << "Inliers/outliers at sigma are the paper's definition; at 2 sigma, one beam spacing. "
@@ -94,19 +94,16 @@ void write_tables(const Sweep& sweep, const std::filesystem::path& out,
         }
         const io::ModelFile& f = r.file;
         const Metrics& m = f.metrics;
-        const std::size_t k =
-            parameter_count(m.word_points, m.instances, p.config.likelihood);
+        const std::size_t k = parameter_count(m.word_points, m.instances, p.config.likelihood);
         const double runtime = model_runtime_s(f);
         // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
-        csv << fmt::format(",done,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                           m.alphabet_size, m.instances, m.word_points, m.data_points,
-                           m.sparse_data_points, m.reconstruction_points, m.model_bytes,
-                           m.original_bytes, m.compression_rate, m.gzip_rate,
-                           m.at_sigma.inlier_rate, m.at_sigma.outlier_rate,
-                           m.at_2sigma.inlier_rate, m.at_2sigma.outlier_rate,
-                           m.ceiling_inlier_rate, m.ceiling_inlier_rate_2sigma, f.bic,
-                           f.log_likelihood, k, f.epsilon_m, f.alphabet.delta_m,
-                           f.history.size(), runtime);
+        csv << fmt::format(
+            ",done,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            m.alphabet_size, m.instances, m.word_points, m.data_points, m.sparse_data_points,
+            m.reconstruction_points, m.model_bytes, m.original_bytes, m.compression_rate,
+            m.gzip_rate, m.at_sigma.inlier_rate, m.at_sigma.outlier_rate, m.at_2sigma.inlier_rate,
+            m.at_2sigma.outlier_rate, m.ceiling_inlier_rate, m.ceiling_inlier_rate_2sigma, f.bic,
+            f.log_likelihood, k, f.epsilon_m, f.alphabet.delta_m, f.history.size(), runtime);
         md << " " << m.alphabet_size << " | " << thousands(m.instances) << " | "
            << percent(m.compression_rate) << " | " << percent(m.gzip_rate) << " | "
            << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
@@ -138,20 +135,23 @@ Sweep load_sweep(const std::filesystem::path& path) {
     std::vector<std::vector<std::string>> values;
     try {
         if (!root.IsMap()) sweep_error(path, "expected a mapping");
-        const std::set<std::string> allowed{"input", "base", "set", "max_scans", "pictures", "grid"};
+        const std::set<std::string> allowed{"input",     "base",     "set",
+                                            "max_scans", "pictures", "grid"};
         for (const auto& kv : root)
             if (!allowed.contains(kv.first.as<std::string>()))
                 sweep_error(path, "unknown key '" + kv.first.as<std::string>() + "'");
         if (!root["input"]) sweep_error(path, "needs input");
         const std::string input = root["input"].as<std::string>();
-        sweep.input.source = input.starts_with("preset:") || std::filesystem::path(input).is_absolute()
-                                 ? input
-                                 : (dir / input).string();
+        sweep.input.source =
+            input.starts_with("preset:") || std::filesystem::path(input).is_absolute()
+                ? input
+                : (dir / input).string();
         sweep.input.max_scans = root["max_scans"].as<std::size_t>(0);
         sweep.pictures = root["pictures"].as<bool>(false);
         if (root["base"]) base = load_config_file((dir / root["base"].as<std::string>()).string());
         if (root["set"])
-            for (const auto& o : root["set"].as<std::vector<std::string>>()) apply_override(base, o);
+            for (const auto& o : root["set"].as<std::vector<std::string>>())
+                apply_override(base, o);
         const YAML::Node grid = root["grid"];
         if (!grid || !grid.IsMap() || grid.size() == 0)
             sweep_error(path, "grid: expected a mapping of config keys to lists of values");
@@ -229,9 +229,9 @@ std::size_t run_sweep(const Sweep& sweep, const SweepOptions& options) {
         for (const auto& [k, v] : p->values) params += (params.empty() ? "" : ", ") + k + "=" + v;
         spdlog::info("sweep: point {} ({}/{}): {}", p->name, done + 1, mine.size(), params);
         const auto t0 = std::chrono::steady_clock::now();
-        const ExperimentResult r = run_experiment(point_experiment(sweep, *p),
-                                                  points_dir(options.out), options.out / "data",
-                                                  options.show_progress);
+        const ExperimentResult r =
+            run_experiment(point_experiment(sweep, *p), points_dir(options.out),
+                           options.out / "data", options.show_progress);
         ++done;
         if (!r.reused) {
             ++ran;
@@ -251,15 +251,18 @@ std::size_t run_sweep(const Sweep& sweep, const SweepOptions& options) {
     if (options.shard.count == 1) {
         write_sweep_report(sweep, options.out, {}, options.plots);
     } else {
-        spdlog::info("sweep: shard {}/{} finished; when all shards are done, run recur3d sweep "
-                     "--merge to write the table",
-                     options.shard.index, options.shard.count);
+        spdlog::info(
+            "sweep: shard {}/{} finished; when all shards are done, run recur3d sweep "
+            "--merge to write the table",
+            options.shard.index, options.shard.count);
     }
     return ran;
 }
 
-std::size_t write_sweep_report(const Sweep& sweep, const std::filesystem::path& out,
-                               const std::vector<std::filesystem::path>& extra_dirs, bool plots) {
+std::size_t write_sweep_report(const Sweep& sweep,
+                               const std::filesystem::path& out,
+                               const std::vector<std::filesystem::path>& extra_dirs,
+                               bool plots) {
     std::filesystem::create_directories(out);
     std::vector<PointRow> rows;
     std::size_t missing = 0;
@@ -286,7 +289,9 @@ std::size_t write_sweep_report(const Sweep& sweep, const std::filesystem::path& 
         rows.push_back(std::move(row));
     }
     write_tables(sweep, out, rows);
-    if (plots) run_python_script("plot_sweep.py", {(out / "sweep.csv").string(), "--out", (out / "plots").string()});
+    if (plots)
+        run_python_script("plot_sweep.py",
+                          {(out / "sweep.csv").string(), "--out", (out / "plots").string()});
     spdlog::info("sweep: wrote {}/sweep.csv and sweep.md ({} of {} points{})", out.string(),
                  sweep.points.size() - missing, sweep.points.size(),
                  missing > 0 ? ", the others marked missing" : "");
@@ -314,8 +319,9 @@ void register_sweep_command(CLI::App& app, const GlobalOptions& global, Action& 
     cmd->add_option("--shard", o->shard, "run every N-th point starting at I (I/N, 0 <= I < N)");
     cmd->add_flag("--merge", o->merge,
                   "run nothing: collect the points' model files into sweep.csv/.md and plots");
-    cmd->add_option("--from", o->from,
-                    "with --merge: further output folders holding shards' points/ (default: --out)");
+    cmd->add_option(
+        "--from", o->from,
+        "with --merge: further output folders holding shards' points/ (default: --out)");
     cmd->add_flag("--no-plots", o->no_plots, "skip the matplotlib plots");
     cmd->callback([o, &global, &action] {
         action = [o, &global] {
@@ -333,7 +339,8 @@ void register_sweep_command(CLI::App& app, const GlobalOptions& global, Action& 
             add_log_file(options.out / "sweep.log");
             if (o->merge) {
                 std::vector<std::filesystem::path> dirs(o->from.begin(), o->from.end());
-                const std::size_t missing = write_sweep_report(sweep, options.out, dirs, options.plots);
+                const std::size_t missing =
+                    write_sweep_report(sweep, options.out, dirs, options.plots);
                 return missing == 0 ? 0 : 1;
             }
             if (!o->from.empty()) throw UsageError("--from goes with --merge");

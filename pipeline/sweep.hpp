@@ -42,7 +42,7 @@ struct Sweep {
     std::filesystem::path path;
     ExperimentInput input;
     bool pictures = false;
-    std::vector<std::string> keys;  ///< grid keys in order
+    std::vector<std::string> keys;   ///< grid keys in order
     std::vector<SweepPoint> points;  ///< the full grid, first key slowest
 };
 
@@ -73,7 +73,9 @@ std::size_t run_sweep(const Sweep& sweep, const SweepOptions& options);
 /// shards' outputs) into sweep.csv, sweep.md and plots/. A model file made with a config other
 /// than its point's is an error. Returns the number of points without a model file (rows
 /// marked "missing").
-std::size_t write_sweep_report(const Sweep& sweep, const std::filesystem::path& out,
-                               const std::vector<std::filesystem::path>& extra_dirs, bool plots);
+std::size_t write_sweep_report(const Sweep& sweep,
+                               const std::filesystem::path& out,
+                               const std::vector<std::filesystem::path>& extra_dirs,
+                               bool plots);
 
 }  // namespace recur3d::pipeline

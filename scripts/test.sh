@@ -5,4 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# Formatting (../shared/STYLE.md): every C++ source as clang-format 14 writes it.
+if ! git ls-files -z '*.cpp' '*.hpp' | xargs -0 clang-format --dry-run --Werror; then
+    echo "test: unformatted files above; run: git ls-files '*.cpp' '*.hpp' | xargs clang-format -i" >&2
+    exit 1
+fi
 ctest --test-dir build --output-on-failure --timeout 300 -j "$(nproc)"

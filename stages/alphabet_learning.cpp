@@ -1,7 +1,6 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "stages/alphabet_learning.hpp"
-#include "stages/hash.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -11,6 +10,8 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+
+#include "stages/hash.hpp"
 
 namespace recur3d {
 namespace {
@@ -254,9 +255,8 @@ AlphabetLearner::Delta AlphabetLearner::compute_delta(std::vector<Change> change
                 } else {  // an unchanged feature's point becomes the representative
                     const std::uint32_t f = key_feature(g.rep_key);
                     g.rep_word = instance_word_[f];
-                    g.rep_position =
-                        place(instance_pose(f),
-                              alphabet_.words[g.rep_word].points[key_point(g.rep_key)]);
+                    g.rep_position = place(
+                        instance_pose(f), alphabet_.words[g.rep_word].points[key_point(g.rep_key)]);
                 }
             } else if (mid < e) {
                 g.has_rep = true;
@@ -553,8 +553,7 @@ BicTerms AlphabetLearner::full_recompute() {
             v.keys.push_back(items[e++].key);
         const std::uint32_t f = key_feature(v.keys.front());
         v.word = instance_word_[f];
-        v.rep = place(instance_pose(f),
-                      alphabet_.words[v.word].points[key_point(v.keys.front())]);
+        v.rep = place(instance_pose(f), alphabet_.words[v.word].points[key_point(v.keys.front())]);
         reps.push_back(v.rep);
         voxel_index_.insert(items[b].voxel, static_cast<std::uint32_t>(voxels_.size()));
         voxels_.push_back(std::move(v));
@@ -571,9 +570,8 @@ Model AlphabetLearner::model() const {
     Model m;
     for (std::size_t f = 0; f < features_.size(); ++f)
         if (instance_word_[f] != kNoWord)
-            m.instances.push_back(
-                {instance_word_[f], instance_pose(static_cast<std::uint32_t>(f)),
-                 static_cast<std::uint32_t>(f)});
+            m.instances.push_back({instance_word_[f], instance_pose(static_cast<std::uint32_t>(f)),
+                                   static_cast<std::uint32_t>(f)});
     return m;
 }
 

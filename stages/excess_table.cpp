@@ -60,8 +60,8 @@ void ExcessTable::rebuild() {
 }
 
 double ExcessTable::tail(double t) const {
-    const auto j = static_cast<std::size_t>(std::upper_bound(base_.begin(), base_.end(), t) -
-                                            base_.begin());
+    const auto j =
+        static_cast<std::size_t>(std::upper_bound(base_.begin(), base_.end(), t) - base_.begin());
     const double base = suffix_[j] - static_cast<double>(base_.size() - j) * t;
     if (added_.empty() && gone_.empty()) return base;
     return base + (sorted_tail(added_, t) - sorted_tail(gone_, t));

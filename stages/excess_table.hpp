@@ -31,10 +31,10 @@ public:
 private:
     void rebuild();
 
-    std::vector<double> base_;    // ascending
+    std::vector<double> base_;         // ascending
     std::vector<double> suffix_{0.0};  // suffix_[j] = Σ_{l ≥ j} base_[l], summed from the top
-    std::vector<double> added_;   // ascending, inserted since the rebuild
-    std::vector<double> gone_;    // ascending, removed since the rebuild (from base_ or added_)
+    std::vector<double> added_;        // ascending, inserted since the rebuild
+    std::vector<double> gone_;  // ascending, removed since the rebuild (from base_ or added_)
 };
 
 }  // namespace recur3d

@@ -8,7 +8,8 @@
 
 namespace recur3d {
 
-ReductionReport reduce_instances(AlphabetLearner& learner, const ReductionConfig& config,
+ReductionReport reduce_instances(AlphabetLearner& learner,
+                                 const ReductionConfig& config,
                                  const std::function<void(std::size_t, std::size_t)>& on_progress) {
     ReductionReport report;
     const BicTerms before = learner.current();

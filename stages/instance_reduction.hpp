@@ -48,7 +48,8 @@ struct ReductionReport {
 /// previous removals. After this the learner accepts no more candidates.
 /// `on_progress(evaluated, total)`, if given, is called every 1024 decisions and at the end.
 ReductionReport reduce_instances(
-    AlphabetLearner& learner, const ReductionConfig& config,
+    AlphabetLearner& learner,
+    const ReductionConfig& config,
     const std::function<void(std::size_t, std::size_t)>& on_progress = {});
 
 }  // namespace recur3d

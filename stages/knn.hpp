@@ -5,11 +5,10 @@
 // The only include of nanoflann. Debian 12 ships nanoflann 1.4.3, whose API (SearchParams,
 // radius hits as std::pair<index, squared distance>) differs from 1.5+; this file is the one
 // place that knows.
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <nanoflann.hpp>
 #include <utility>
 #include <vector>
 
@@ -30,8 +29,8 @@ class KdTree {
 public:
     explicit KdTree(const PointCloud& cloud, std::size_t leaf_size = 16)
         : adaptor_(std::make_unique<Adaptor>(Adaptor{&cloud})),
-          index_(std::make_unique<Index>(3, *adaptor_,
-                                         nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size))) {
+          index_(std::make_unique<Index>(
+              3, *adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size))) {
         if (!cloud.empty()) index_->buildIndex();
     }
 
@@ -108,7 +107,9 @@ private:
         }
     };
     using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
-                                                      Adaptor, 3, std::uint32_t>;
+                                                      Adaptor,
+                                                      3,
+                                                      std::uint32_t>;
     std::unique_ptr<Adaptor> adaptor_;  // heap-held so that the index's reference survives a move
     std::unique_ptr<Index> index_;
 };

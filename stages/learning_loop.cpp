@@ -42,7 +42,8 @@ RoundRecord LearningLoop::record(const AlphabetLearner& learner, std::int64_t ac
     return r;
 }
 
-RoundRecord LearningLoop::complete_round(AlphabetLearner& learner, std::span<const BicTerms> terms) {
+RoundRecord LearningLoop::complete_round(AlphabetLearner& learner,
+                                         std::span<const BicTerms> terms) {
     const auto batch = next_batch();
     if (batch.empty() || terms.size() != batch.size())
         throw std::logic_error("complete_round: terms do not match the round's candidates");
@@ -74,7 +75,8 @@ std::vector<RoundRecord> learn_alphabet(AlphabetLearner& learner,
     };
     LearningLoop loop(candidate_sequence, config, progress);
     if (progress.round == 0) keep(loop.record(learner, -1));
-    while (!loop.finished()) keep(loop.complete_round(learner, learner.evaluate(loop.next_batch())));
+    while (!loop.finished())
+        keep(loop.complete_round(learner, learner.evaluate(loop.next_batch())));
     return history;
 }
 

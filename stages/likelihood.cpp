@@ -1,7 +1,6 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "stages/likelihood.hpp"
-#include "stages/hash.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -11,6 +10,8 @@
 #include <algorithm>
 #include <numbers>
 #include <stdexcept>
+
+#include "stages/hash.hpp"
 
 namespace recur3d {
 namespace {

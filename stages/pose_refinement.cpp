@@ -2,11 +2,11 @@
 // SPDX-License-Identifier: MIT
 #include "stages/pose_refinement.hpp"
 
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <limits>
 
@@ -46,9 +46,13 @@ namespace {
 
 // placement_cost of T, and (if `from` is given) the pairs (placed point, nearest data point)
 // within the cap; +∞ if the cloud is empty.
-double cost_and_pairs(const DataCloud& cloud, std::span<const double> sigmas,
-                      const PointCloud& word_points, const Eigen::Isometry3d& T, double c2,
-                      std::vector<Eigen::Vector3d>* from, std::vector<Eigen::Vector3d>* to) {
+double cost_and_pairs(const DataCloud& cloud,
+                      std::span<const double> sigmas,
+                      const PointCloud& word_points,
+                      const Eigen::Isometry3d& T,
+                      double c2,
+                      std::vector<Eigen::Vector3d>* from,
+                      std::vector<Eigen::Vector3d>* to) {
     if (from != nullptr) {
         from->clear();
         to->clear();
@@ -72,15 +76,19 @@ double cost_and_pairs(const DataCloud& cloud, std::span<const double> sigmas,
 
 }  // namespace
 
-double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
-                      const PointCloud& word_points, const Eigen::Isometry3d& T,
+double placement_cost(const DataCloud& cloud,
+                      std::span<const double> sigmas,
+                      const PointCloud& word_points,
+                      const Eigen::Isometry3d& T,
                       double max_distance_sigmas) {
-    return cost_and_pairs(cloud, sigmas, word_points, T,
-                          max_distance_sigmas * max_distance_sigmas, nullptr, nullptr);
+    return cost_and_pairs(cloud, sigmas, word_points, T, max_distance_sigmas * max_distance_sigmas,
+                          nullptr, nullptr);
 }
 
-Eigen::Isometry3d refine_pose(const DataCloud& cloud, std::span<const double> sigmas,
-                              const PointCloud& word_points, const Eigen::Isometry3d& T,
+Eigen::Isometry3d refine_pose(const DataCloud& cloud,
+                              std::span<const double> sigmas,
+                              const PointCloud& word_points,
+                              const Eigen::Isometry3d& T,
                               const RefinementConfig& config) {
     const double c2 = config.max_distance_sigmas * config.max_distance_sigmas;
     Eigen::Isometry3d best = T;
@@ -113,10 +121,11 @@ std::vector<Eigen::Isometry3d> refine_instance_poses(const DataCloud& cloud,
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t f = r.begin(); f != r.end(); ++f) {
                               const std::uint32_t w = instance_word[f];
-                              poses[f] = w == kNoWord || config.iterations == 0
-                                             ? features[f].T_world_feature
-                                             : refine_pose(cloud, sigmas, alphabet.words.at(w).points,
-                                                           features[f].T_world_feature, config);
+                              poses[f] =
+                                  w == kNoWord || config.iterations == 0
+                                      ? features[f].T_world_feature
+                                      : refine_pose(cloud, sigmas, alphabet.words.at(w).points,
+                                                    features[f].T_world_feature, config);
                           }
                       });
     return poses;

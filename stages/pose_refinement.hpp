@@ -36,8 +36,10 @@ struct RefinementConfig {
 /// The fit of word points placed at T to the data: Σ_j min(d_j²/σ_i², c²) over the word's
 /// points, d_j the distance of T·s_j to its nearest data point i and c = max_distance_sigmas.
 /// Lower is better; a point beyond c·σ_i costs c² whatever its distance; +∞ for an empty cloud.
-double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
-                      const PointCloud& word_points, const Eigen::Isometry3d& T,
+double placement_cost(const DataCloud& cloud,
+                      std::span<const double> sigmas,
+                      const PointCloud& word_points,
+                      const Eigen::Isometry3d& T,
                       double max_distance_sigmas);
 
 /// Point-to-point ICP of `word_points` placed at `T` against the data: each iteration pairs
@@ -45,8 +47,10 @@ double placement_cost(const DataCloud& cloud, std::span<const double> sigmas,
 /// max_distance_sigmas·σ_i, and moves T by the rigid motion that best aligns them (Kabsch; a
 /// translation only when fewer than 3 pairs). Returns the pose of lowest placement_cost among T
 /// and the iterates (T itself on ties), so the fit never gets worse. Deterministic.
-Eigen::Isometry3d refine_pose(const DataCloud& cloud, std::span<const double> sigmas,
-                              const PointCloud& word_points, const Eigen::Isometry3d& T,
+Eigen::Isometry3d refine_pose(const DataCloud& cloud,
+                              std::span<const double> sigmas,
+                              const PointCloud& word_points,
+                              const Eigen::Isometry3d& T,
                               const RefinementConfig& config);
 
 /// refine_pose for every feature f with instance_word[f] != kNoWord (parallel over features,

@@ -65,9 +65,9 @@ enum class FeatureKind : std::uint8_t {
 
 /// Which rung of the normal fallback chain produced the normal (DESIGN.md, last section).
 enum class NormalSource : std::uint8_t {
-    kPcaHalfDelta = 0,  ///< PCA of the points within δ/2
-    kPcaDelta = 1,      ///< PCA of the points within δ
-    kViewDirection = 2, ///< too few non-collinear points: direction toward the sensor
+    kPcaHalfDelta = 0,   ///< PCA of the points within δ/2
+    kPcaDelta = 1,       ///< PCA of the points within δ
+    kViewDirection = 2,  ///< too few non-collinear points: direction toward the sensor
 };
 
 /// A feature: a point of a scan with a 6DOF frame and a descriptor.
@@ -84,8 +84,8 @@ struct Feature {
 
 /// A word of the alphabet: a prototype local point cloud (Eq. 1) and its descriptor.
 struct Word {
-    std::vector<float> descriptor;  ///< as Feature::descriptor
-    PointCloud points;              ///< points within δ, in the word's own (feature) frame
+    std::vector<float> descriptor;     ///< as Feature::descriptor
+    PointCloud points;                 ///< points within δ, in the word's own (feature) frame
     std::uint32_t source_scan = 0;     ///< scan of the feature it was made from
     std::uint32_t source_feature = 0;  ///< index of that feature in the data set's feature list
 };
@@ -99,7 +99,7 @@ struct Alphabet {
 
 /// One model entry m_j = ⟨id_j, T_j⟩.
 struct Instance {
-    std::uint32_t word = 0;  ///< index into Alphabet::words
+    std::uint32_t word = 0;                                          ///< index into Alphabet::words
     Eigen::Isometry3d T_world_word = Eigen::Isometry3d::Identity();  ///< places the word's points
     std::uint32_t feature = 0;  ///< the data-set feature this instance explains
 };

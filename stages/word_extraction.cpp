@@ -3,7 +3,6 @@
 #include "stages/word_extraction.hpp"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 
 #include "stages/reconstruction.hpp"
@@ -13,7 +12,9 @@ namespace {
 
 // d moved onto the least-squares plane of the data points within radius of it (centroid and
 // smallest-eigenvalue direction of their scatter, in double, in the tree's sorted order).
-Point3f project_to_local_plane(const DataCloud& cloud, const Point3f& d, double radius_m,
+Point3f project_to_local_plane(const DataCloud& cloud,
+                               const Point3f& d,
+                               double radius_m,
                                std::vector<Neighbor>& near) {
     cloud.tree().radius_search(d, static_cast<float>(radius_m), near);
     if (near.size() < 5) return d;
@@ -60,7 +61,8 @@ Word extract_word(const DataCloud& cloud,
     for (std::uint32_t i : inside) {
         const Point3f& d = cloud.points()[i];
         if (smooth_radius_m > 0.0) {
-            w.points.push_back(place(T_feature_world, project_to_local_plane(cloud, d, smooth_radius_m, near)));
+            w.points.push_back(
+                place(T_feature_world, project_to_local_plane(cloud, d, smooth_radius_m, near)));
         } else {
             w.points.push_back(place(T_feature_world, d));
         }

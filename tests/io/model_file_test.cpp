@@ -3,7 +3,6 @@
 #include "io/model_file.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -16,8 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_path(const std::string& name) {
-    const auto dir = fs::temp_directory_path() /
-                     ("recur3d_model_file_" + std::to_string(::getpid()));
+    const auto dir =
+        fs::temp_directory_path() / ("recur3d_model_file_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     return dir / name;
 }
@@ -29,7 +28,8 @@ ModelFile example() {
     for (int w = 0; w < 3; ++w) {
         Word word;
         word.descriptor = {0.1F * static_cast<float>(w), -1.0F, 0.5F, 1.0F};
-        for (int p = 0; p <= w; ++p) word.points.emplace_back(0.01F * static_cast<float>(p), 0.02F, -0.03F);
+        for (int p = 0; p <= w; ++p)
+            word.points.emplace_back(0.01F * static_cast<float>(p), 0.02F, -0.03F);
         word.source_scan = static_cast<std::uint32_t>(w);
         word.source_feature = static_cast<std::uint32_t>(10 + w);
         m.alphabet.words.push_back(word);
@@ -88,7 +88,8 @@ TEST(ModelFile, RoundTripKeepsEveryField) {
     for (std::size_t i = 0; i < 5; ++i) {
         EXPECT_EQ(b.model.instances[i].word, a.model.instances[i].word);
         EXPECT_EQ(b.model.instances[i].feature, a.model.instances[i].feature);
-        EXPECT_TRUE(b.model.instances[i].T_world_word.matrix() == a.model.instances[i].T_world_word.matrix());
+        EXPECT_TRUE(b.model.instances[i].T_world_word.matrix() ==
+                    a.model.instances[i].T_world_word.matrix());
     }
     ASSERT_EQ(b.history.size(), 2u);
     EXPECT_EQ(b.history[1].accepted_feature, 12);

@@ -1,13 +1,14 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 #include "pipeline/config.hpp"
-#include "pipeline/cli.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "pipeline/cli.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -27,10 +28,10 @@ TEST(Config, LayeredConfigFilesOverrideInOrder) {
     o.config_paths = {dir + "paper_single_scene.yaml", dir + "option_fit.yaml"};
     o.overrides = {"refinement.iterations=3"};
     const PipelineConfig c = o.resolve();
-    EXPECT_EQ(c.learning.max_candidates, 500u);          // first file (and the default)
-    EXPECT_EQ(c.learning.candidates_per_round, 1u);      // first file
-    EXPECT_EQ(c.learning.min_candidate_support, 20u);    // second file, same section
-    EXPECT_EQ(c.refinement.iterations, 3u);              // --set last
+    EXPECT_EQ(c.learning.max_candidates, 500u);        // first file (and the default)
+    EXPECT_EQ(c.learning.candidates_per_round, 1u);    // first file
+    EXPECT_EQ(c.learning.min_candidate_support, 20u);  // second file, same section
+    EXPECT_EQ(c.refinement.iterations, 3u);            // --set last
     EXPECT_DOUBLE_EQ(c.features.delta_m, 0.10);
 
     const auto bad = std::filesystem::temp_directory_path() / "recur3d_layered_bad.yaml";
@@ -41,7 +42,8 @@ TEST(Config, LayeredConfigFilesOverrideInOrder) {
         (void)wrong.resolve();
         FAIL() << "a negative iteration count was accepted";
     } catch (const UsageError& e) {
-        EXPECT_NE(std::string(e.what()).find("recur3d_layered_bad.yaml"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("recur3d_layered_bad.yaml"), std::string::npos)
+            << e.what();
     }
     std::filesystem::remove(bad);
 }

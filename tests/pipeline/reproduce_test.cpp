@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 // End to end: `recur3d reproduce` on a tiny plan writes every row, plot and picture, and its
 // table holds exactly the numbers of the model files it wrote.
+#include "pipeline/reproduce.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,7 +12,6 @@
 #include <string>
 
 #include "io/model_file.hpp"
-#include "pipeline/reproduce.hpp"
 #include "tests/support/cli.hpp"
 #include "tests/support/io_fixtures.hpp"
 
@@ -28,10 +29,10 @@ bool is_png(const fs::path& p) {
 
 TEST(Reproduce, TinyPlanWritesEveryRowPlotAndPictureWithTheModelFilesNumbers) {
     const fs::path out = test::fresh_temp_dir("recur3d_reproduce_");
-    ASSERT_EQ(test::run_recur3d("reproduce --quiet --plan " + kPlan.string() + " --out " +
-                                    out.string(),
-                                out / "log.txt"),
-              0)
+    ASSERT_EQ(
+        test::run_recur3d("reproduce --quiet --plan " + kPlan.string() + " --out " + out.string(),
+                          out / "log.txt"),
+        0)
         << test::file_bytes(out / "log.txt");
 
     const auto rows = test::read_csv(out / "table1.csv");
@@ -56,7 +57,9 @@ TEST(Reproduce, TinyPlanWritesEveryRowPlotAndPictureWithTheModelFilesNumbers) {
         const std::string name = cell(r, "name");
         const io::ModelFile f = io::read_model_file((out / (name + "_model.h5")).string());
         const Metrics& m = f.metrics;
-        auto number = [&](const std::string& col) { return std::strtod(cell(r, col).c_str(), nullptr); };
+        auto number = [&](const std::string& col) {
+            return std::strtod(cell(r, col).c_str(), nullptr);
+        };
         // Shortest round-trip text: equal, not merely close.
         EXPECT_EQ(number("alphabet_size"), static_cast<double>(m.alphabet_size)) << name;
         EXPECT_EQ(number("instances"), static_cast<double>(m.instances)) << name;
@@ -96,7 +99,7 @@ TEST(Reproduce, TinyPlanWritesEveryRowPlotAndPictureWithTheModelFilesNumbers) {
     // Run again: finished experiments are reused, their model files untouched.
     const std::string before = test::file_bytes(out / "tiny_model.h5");
     ASSERT_EQ(test::run_recur3d("reproduce --quiet --no-plots --plan " + kPlan.string() +
-                                    " --out " + out.string()),
+                                " --out " + out.string()),
               0);
     const auto again = test::read_csv(out / "table1.csv");
     ASSERT_EQ(again.size(), 4u);

@@ -2,9 +2,9 @@
 // SPDX-License-Identifier: MIT
 // `learn` killed with SIGKILL and continued with --resume ends with the same model as an
 // uninterrupted run; foreign checkpoints are refused.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -1,13 +1,14 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 // The serial driver and the flow graph, at 1 and 4 threads, must give the same model bit for bit.
+#include "pipeline/run.hpp"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cstring>
 
-#include "pipeline/run.hpp"
 #include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
@@ -88,8 +89,8 @@ TEST(Run, RefinedPosesAgreeBetweenDriversAndThreadCounts) {
     // The refinement moved instances off their features' frames, and it was timed.
     const RunResult plain = run_with_threads(false, 2);
     std::size_t moved = 0;
-    for (std::size_t i = 0; i < serial.file.model.instances.size() &&
-                            i < plain.file.model.instances.size(); ++i)
+    for (std::size_t i = 0;
+         i < serial.file.model.instances.size() && i < plain.file.model.instances.size(); ++i)
         if (!(serial.file.model.instances[i].T_world_word.matrix() ==
               plain.file.model.instances[i].T_world_word.matrix()))
             ++moved;
@@ -112,7 +113,8 @@ TEST(Run, CandidatesComeOnlyFromFeaturesWithEnoughSupport) {
     const RunResult r = run_serial(tiny(), c, options);
     ASSERT_FALSE(r.file.accepted_features.empty());
     for (std::uint32_t f : r.file.accepted_features)
-        EXPECT_GE(features.features[f].support, c.learning.min_candidate_support) << "feature " << f;
+        EXPECT_GE(features.features[f].support, c.learning.min_candidate_support)
+            << "feature " << f;
     for (const RoundRecord& h : r.file.history) {
         if (h.accepted_feature < 0) continue;
         EXPECT_GE(features.features[static_cast<std::size_t>(h.accepted_feature)].support,

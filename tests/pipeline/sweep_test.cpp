@@ -2,13 +2,14 @@
 // SPDX-License-Identifier: MIT
 // `recur3d sweep`: the grid, restarts that skip finished points, shards merged equal to the
 // unsharded sweep, and checkpoints that are refused rather than overwritten.
+#include "pipeline/sweep.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
 #include "io/model_file.hpp"
-#include "pipeline/sweep.hpp"
 #include "tests/support/cli.hpp"
 #include "tests/support/io_fixtures.hpp"
 
@@ -78,12 +79,14 @@ TEST(Sweep, RestartSkipsFinishedPointsAndShardsMergeToTheSameTable) {
     }
     // The table holds the model files' numbers exactly.
     const io::ModelFile p2 = io::read_model_file((full / "points" / "p002_model.h5").string());
-    EXPECT_EQ(std::stod(table[3][static_cast<std::size_t>(test::column(table[0], "compression_rate"))]),
-              p2.metrics.compression_rate);
+    EXPECT_EQ(
+        std::stod(table[3][static_cast<std::size_t>(test::column(table[0], "compression_rate"))]),
+        p2.metrics.compression_rate);
     EXPECT_EQ(std::stoul(table[3][static_cast<std::size_t>(test::column(table[0], "instances"))]),
               p2.metrics.instances);
     EXPECT_TRUE(fs::exists(full / "sweep.md"));
-    EXPECT_NE(test::file_bytes(full / "sweep.log").find("sweep: 4/4 points done"), std::string::npos);
+    EXPECT_NE(test::file_bytes(full / "sweep.log").find("sweep: 4/4 points done"),
+              std::string::npos);
 
     // Restart after one point's model file is lost: only that point runs again.
     const std::string p0 = test::file_bytes(full / "points" / "p000_model.h5");
@@ -113,8 +116,10 @@ TEST(Sweep, RestartSkipsFinishedPointsAndShardsMergeToTheSameTable) {
     EXPECT_EQ(without_times(test::read_csv(a / "sweep.csv")), without_times(table));
     for (const char* p : {"p000", "p001", "p002", "p003"}) {
         const fs::path shard_dir = (std::string(p) == "p001" || std::string(p) == "p003") ? b : a;
-        const io::ModelFile x = io::read_model_file((full / "points" / (std::string(p) + "_model.h5")).string());
-        const io::ModelFile y = io::read_model_file((shard_dir / "points" / (std::string(p) + "_model.h5")).string());
+        const io::ModelFile x =
+            io::read_model_file((full / "points" / (std::string(p) + "_model.h5")).string());
+        const io::ModelFile y =
+            io::read_model_file((shard_dir / "points" / (std::string(p) + "_model.h5")).string());
         ASSERT_EQ(x.alphabet.words.size(), y.alphabet.words.size()) << p;
         for (std::size_t w = 0; w < x.alphabet.words.size(); ++w)
             EXPECT_EQ(x.alphabet.words[w].points, y.alphabet.words[w].points) << p;

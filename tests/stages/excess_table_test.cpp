@@ -39,7 +39,8 @@ TEST(ExcessTable, IncrementalChangesAgreeWithBruteForce) {
             added.push_back(value(rng));
             truth.push_back(added.back());
         }
-        if (step % 7 == 0) added.push_back(gone.front()), truth.push_back(gone.front());  // a value back
+        if (step % 7 == 0)
+            added.push_back(gone.front()), truth.push_back(gone.front());  // a value back
         table.update(gone, added);
         ASSERT_EQ(table.size(), truth.size());
         for (double t : {-10.0, 0.5, 3.0, 4.2, 9.0, 30.0}) {

@@ -22,7 +22,9 @@ Dataset corner_scene() {
     return d;
 }
 
-Eigen::Isometry3d small_motion(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
+Eigen::Isometry3d small_motion(double angle,
+                               const Eigen::Vector3d& axis,
+                               const Eigen::Vector3d& t) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
     T.translation() = t;
@@ -48,9 +50,8 @@ TEST(PoseRefinement, RecoversAKnownOffsetOfACorner) {
     const Fixture fx;
     ASSERT_GT(fx.word.size(), 50u);
     // Start 8 mm and 3° (about the corner) away from the pose the word was taken at.
-    const Eigen::Isometry3d start =
-        fx.T_true *
-        small_motion(0.05, Eigen::Vector3d(1, -2, 0.5), Eigen::Vector3d(0.006, -0.004, 0.003));
+    const Eigen::Isometry3d start = fx.T_true * small_motion(0.05, Eigen::Vector3d(1, -2, 0.5),
+                                                             Eigen::Vector3d(0.006, -0.004, 0.003));
     RefinementConfig config;
     config.iterations = 30;
     config.max_distance_sigmas = 10.0;
@@ -84,7 +85,8 @@ TEST(PoseRefinement, NeverWorsensTheFitAndZeroIterationsKeepsThePose) {
         EXPECT_NEAR(refined.linear().determinant(), 1.0, 1e-9);
     }
     config.iterations = 0;
-    const Eigen::Isometry3d start = small_motion(0.1, Eigen::Vector3d::UnitZ(), Eigen::Vector3d(0.01, 0, 0)) * fx.T_true;
+    const Eigen::Isometry3d start =
+        small_motion(0.1, Eigen::Vector3d::UnitZ(), Eigen::Vector3d(0.01, 0, 0)) * fx.T_true;
     EXPECT_TRUE(refine_pose(fx.cloud, fx.sigmas, fx.word, start, config).isApprox(start, 0.0));
 }
 
@@ -144,7 +146,8 @@ TEST(PoseRefinement, LearnerStateWithRefinedPosesMatchesFullRecompute) {
     const BicTerms incremental = learner.current();
     const BicTerms full = learner.full_recompute();
     EXPECT_EQ(incremental.reconstruction_size, full.reconstruction_size);
-    EXPECT_NEAR(incremental.log_likelihood, full.log_likelihood, 1e-9 * std::abs(full.log_likelihood));
+    EXPECT_NEAR(incremental.log_likelihood, full.log_likelihood,
+                1e-9 * std::abs(full.log_likelihood));
     EXPECT_NEAR(effect.log_likelihood, full.log_likelihood, 1e-9 * std::abs(full.log_likelihood));
     // No more candidates once poses are fitted to the current words.
     const std::vector<std::uint32_t> c{1};

@@ -66,8 +66,9 @@ TEST(WordExtraction, SmoothingProjectsNoisePointsOntoTheLocalPlane) {
         return std::sqrt(s / static_cast<double>(word.size()));
     };
     Dataset noisy;
-    noisy.scans.push_back(test::make_scan(
-        test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01), Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
+    noisy.scans.push_back(
+        test::make_scan(test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01),
+                        Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
     test::add_noise(noisy.scans[0].points, 0.003, 5);
     const DataCloud noisy_cloud(noisy);
     std::vector<Feature> f{test::make_feature(noisy_cloud, T, 0.1, 8)};
@@ -78,8 +79,9 @@ TEST(WordExtraction, SmoothingProjectsNoisePointsOntoTheLocalPlane) {
     EXPECT_LT(rms_height(smooth.points), 0.4 * rms_height(raw.points));
 
     Dataset exact;
-    exact.scans.push_back(test::make_scan(
-        test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01), Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
+    exact.scans.push_back(
+        test::make_scan(test::grid_patch(Eigen::Isometry3d::Identity(), 1.0, 1.0, 0.01),
+                        Eigen::Vector3d(0.5, 0.5, 1.0), 0.01));
     const DataCloud exact_cloud(exact);
     const Word a = extract_word(exact_cloud, f, 0, 0.1);
     const Word b = extract_word(exact_cloud, f, 0, 0.1, 0.0, 0.03);
