@@ -34,6 +34,8 @@ function(recur3d_set_target_properties target)
 endfunction()
 
 add_subdirectory(stages)
+add_subdirectory(sim)
+add_subdirectory(render)
 add_subdirectory(io)
 add_subdirectory(pipeline)
 

@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "io/input_config.hpp"
+#include "sim/simulator.hpp"
 #include "stages/alphabet_learning.hpp"
 #include "stages/feature_extraction.hpp"
 #include "stages/instance_reduction.hpp"
 #include "stages/metrics.hpp"
 #include "stages/pose_refinement.hpp"
-#include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
 

@@ -17,8 +17,8 @@
 #include "pipeline/evaluation.hpp"
 #include "pipeline/learning_session.hpp"
 #include "pipeline/run.hpp"
+#include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
-#include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
 namespace {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "io/model_file.hpp"
-#include "stages/render.hpp"
+#include "render/render.hpp"
 
 namespace recur3d::pipeline {
 

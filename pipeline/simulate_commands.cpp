@@ -18,8 +18,8 @@
 #include "pipeline/paper.hpp"
 #include "pipeline/render_command.hpp"
 #include "pipeline/run.hpp"
+#include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
-#include "stages/simulator.hpp"
 
 namespace recur3d::pipeline {
 namespace {

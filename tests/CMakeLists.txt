@@ -6,6 +6,8 @@ include(GoogleTest)
 # Every tests/<folder>/<unit>_test.cpp is its own executable (small_gicp's layout).
 file(GLOB_RECURSE RECUR3D_TEST_SOURCES CONFIGURE_DEPENDS
     ${CMAKE_CURRENT_SOURCE_DIR}/stages/*_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/sim/*_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/io/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*_test.cpp)
 foreach(source ${RECUR3D_TEST_SOURCES})

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "io/dataset_reader.hpp"
+#include "sim/simulator.hpp"
 #include "stages/feature_extraction.hpp"
-#include "stages/simulator.hpp"
 
 namespace {
 

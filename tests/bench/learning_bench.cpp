@@ -11,9 +11,9 @@
 #include <memory>
 #include <random>
 
+#include "sim/simulator.hpp"
 #include "stages/alphabet_learning.hpp"
 #include "stages/feature_extraction.hpp"
-#include "stages/simulator.hpp"
 #include "tests/support/synthetic.hpp"
 
 namespace recur3d {

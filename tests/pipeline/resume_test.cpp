@@ -16,7 +16,7 @@
 
 #include "io/hdf5_dataset.hpp"
 #include "io/model_file.hpp"
-#include "stages/simulator.hpp"
+#include "sim/simulator.hpp"
 #include "tests/support/cli.hpp"
 
 extern char** environ;

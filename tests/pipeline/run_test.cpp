@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "stages/simulator.hpp"
+#include "sim/simulator.hpp"
 
 namespace recur3d::pipeline {
 namespace {

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "io/hdf5_dataset.hpp"
-#include "stages/simulator.hpp"
+#include "sim/simulator.hpp"
 #include "tests/support/cli.hpp"
 
 namespace recur3d {

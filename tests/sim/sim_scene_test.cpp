@@ -1,6 +1,6 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
-#include "stages/sim_scene.hpp"
+#include "sim/sim_scene.hpp"
 
 #include <gtest/gtest.h>
 

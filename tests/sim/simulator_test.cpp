@@ -1,6 +1,6 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
-#include "stages/simulator.hpp"
+#include "sim/simulator.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

@@ -1,6 +1,6 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
-#include "stages/render.hpp"
+#include "render/render.hpp"
 
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "stages/sim_scene.hpp"
+#include "sim/sim_scene.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
