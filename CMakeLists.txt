@@ -27,6 +27,9 @@ find_package(ZLIB REQUIRED)                  # ZLIB::ZLIB
 function(recur3d_set_target_properties target)
     target_compile_features(${target} PUBLIC cxx_std_20)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wconversion -Wshadow)
+    # No fused multiply-add contraction: decoded points must be the same bits on every machine
+    # (x86-64 without -march has no FMA, so this changes nothing there).
+    target_compile_options(${target} PRIVATE -ffp-contract=off)
     if(RECUR3D_WERROR)
         target_compile_options(${target} PRIVATE -Werror)
     endif()
@@ -36,6 +39,7 @@ endfunction()
 add_subdirectory(stages)
 add_subdirectory(sim)
 add_subdirectory(render)
+add_subdirectory(codec)
 add_subdirectory(io)
 add_subdirectory(pipeline)
 

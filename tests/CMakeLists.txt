@@ -7,6 +7,7 @@ include(GoogleTest)
 file(GLOB_RECURSE RECUR3D_TEST_SOURCES CONFIGURE_DEPENDS
     ${CMAKE_CURRENT_SOURCE_DIR}/stages/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/sim/*_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/codec/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/io/*_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*_test.cpp)

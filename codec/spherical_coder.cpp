@@ -1,0 +1,356 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "codec/spherical_coder.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "codec/det_math.hpp"
+#include "codec/range_coder.hpp"
+
+namespace recur3d::codec {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kMinRange = 1e-3;  // points closer to the sensor are coded at 1 mm
+
+// Encoder, cost counter and decoder behind one interface, so that a single traversal of the
+// range image defines the stream for all three (the decoder cannot drift from the encoder).
+struct EncodeOps {
+    RangeEncoder& coder;
+    static constexpr bool kDecoding = false;
+    int bit(BitModel& m, int b) {
+        coder.encode(m, b);
+        return b;
+    }
+    std::uint32_t uint(UIntModel& m, std::uint32_t v) {
+        encode_uint(coder, m, v);
+        return v;
+    }
+    std::int32_t sint(SIntModel& m, std::int32_t v) {
+        encode_sint(coder, m, v);
+        return v;
+    }
+};
+
+struct CountOps {
+    BitCounter& coder;
+    static constexpr bool kDecoding = false;
+    int bit(BitModel& m, int b) {
+        coder.encode(m, b);
+        return b;
+    }
+    std::uint32_t uint(UIntModel& m, std::uint32_t v) {
+        encode_uint(coder, m, v);
+        return v;
+    }
+    std::int32_t sint(SIntModel& m, std::int32_t v) {
+        encode_sint(coder, m, v);
+        return v;
+    }
+};
+
+struct DecodeOps {
+    RangeDecoder& coder;
+    static constexpr bool kDecoding = true;
+    int bit(BitModel& m, int) { return coder.decode(m); }
+    bool exhausted() const { return coder.overrun(); }
+    std::uint32_t uint(UIntModel& m, std::uint32_t) { return decode_uint(coder, m); }
+    std::int32_t sint(SIntModel& m, std::int32_t) { return decode_sint(coder, m); }
+};
+
+constexpr int kPad = 3;            // columns of padding either side of a row buffer
+constexpr int kOccupancyBits = 8;  // neighbours in the occupancy context
+constexpr int kResidualClasses = 16;
+
+// What the coder remembers of one row: occupancy, nearest range bin and whether the pixel had
+// more than one return, per column.
+struct RowBuffer {
+    std::vector<std::uint8_t> occ;
+    std::vector<std::uint8_t> multi;
+    std::vector<std::int32_t> k;
+    explicit RowBuffer(std::size_t columns)
+        : occ(columns + 2 * kPad, 0), multi(columns + 2 * kPad, 0), k(columns + 2 * kPad, 0) {}
+    void clear() {
+        std::fill(occ.begin(), occ.end(), std::uint8_t{0});
+        std::fill(multi.begin(), multi.end(), std::uint8_t{0});
+    }
+};
+
+struct Models {
+    BitModel row_nonempty[2];
+    BitModel occupied[1 << kOccupancyBits];
+    BitModel multi[4];
+    UIntModel extra_returns;
+    UIntModel range_step;  // k increments between the returns of one pixel, minus 1
+    SIntModel residual[kResidualClasses];
+    UIntModel header;
+};
+
+int bit_length(std::uint32_t v) {
+    int n = 0;
+    while (v != 0) {
+        ++n;
+        v >>= 1;
+    }
+    return n;
+}
+
+// Prediction of a pixel's nearest range bin from its causal neighbours (x = column + kPad) and
+// the class that picks the residual's model: with left, up and up-left the median edge
+// detector of LOCO-I, its class the local gradient; with fewer neighbours the nearest one.
+struct Prediction {
+    std::int32_t value;
+    int cls;
+};
+Prediction predict(const RowBuffer& cur, const RowBuffer& up, std::size_t x, std::int32_t last_k) {
+    const bool l = cur.occ[x - 1] != 0, u = up.occ[x] != 0, ul = up.occ[x - 1] != 0;
+    const std::int32_t kl = cur.k[x - 1], ku = up.k[x], kul = up.k[x - 1];
+    if (l && u && ul) {
+        const std::int32_t hi = std::max(kl, ku), lo = std::min(kl, ku);
+        const std::int32_t value = kul >= hi ? lo : (kul <= lo ? hi : kl + ku - kul);
+        const auto activity = static_cast<std::uint32_t>(std::abs(kl - kul)) +
+                              static_cast<std::uint32_t>(std::abs(ku - kul));
+        return {value, std::min(bit_length(activity), 6)};
+    }
+    if (l && cur.occ[x - 2] != 0) {
+        const std::int32_t step = kl - cur.k[x - 2];
+        const auto len = bit_length(static_cast<std::uint32_t>(std::abs(step)));
+        return {std::abs(step) < 8 ? kl + step : kl, 7 + std::min(len, 3)};
+    }
+    if (l) return {kl, 11};
+    if (u) return {ku, 12};
+    if (up.occ[x + 1] != 0) return {up.k[x + 1], 13};
+    if (cur.occ[x - 2] != 0) return {cur.k[x - 2], 14};
+    return {last_k, 15};
+}
+
+// The one traversal of the range image. Encoding and counting read `cells` (sorted, unique);
+// decoding appends to `out` and checks what it decodes against the grid and `count`.
+template <class Ops>
+void traverse(Ops ops,
+              const SphericalGrid& grid,
+              std::span<const Cell> cells,
+              std::vector<Cell>* out,
+              std::size_t count) {
+    if (count == 0) return;
+    const std::int32_t columns = grid.columns(), rows = grid.rows();
+    Models m;
+    const auto first_row = static_cast<std::int32_t>(
+        ops.uint(m.header, Ops::kDecoding ? 0U : static_cast<std::uint32_t>(cells.front().row)));
+    const auto span_rows = static_cast<std::int32_t>(ops.uint(
+        m.header,
+        Ops::kDecoding ? 0U : static_cast<std::uint32_t>(cells.back().row - cells.front().row)));
+    if (first_row < 0 || first_row >= rows || span_rows < 0 || span_rows >= rows - first_row)
+        throw std::runtime_error("rows " + std::to_string(first_row) + "+" +
+                                 std::to_string(span_rows) + " outside the grid's " +
+                                 std::to_string(rows));
+    const auto width = static_cast<std::size_t>(columns);
+    RowBuffer rb0(width), rb1(width), rb2(width);
+    RowBuffer* cur = &rb0;
+    RowBuffer* up = &rb1;
+    RowBuffer* up2 = &rb2;
+    std::size_t next = 0;  // encoding: the next cell to code
+    std::size_t done = 0;  // cells coded so far
+    std::int32_t last_k = 0;
+    int prev_nonempty = 1;
+    for (std::int32_t row = first_row; row <= first_row + span_rows; ++row) {
+        std::swap(up2, up);
+        std::swap(up, cur);  // the old `up2` buffer is reused for the current row
+        cur->clear();
+        if constexpr (Ops::kDecoding) {
+            // A corrupt header can claim millions of rows: stop at the end of the stream.
+            if (ops.exhausted()) throw std::runtime_error("stream ends before its cells");
+        }
+        const int nonempty =
+            ops.bit(m.row_nonempty[prev_nonempty],
+                    Ops::kDecoding ? 0 : (next < cells.size() && cells[next].row == row));
+        prev_nonempty = nonempty;
+        if (!nonempty) continue;
+        for (std::int32_t col = 0; col < columns; ++col) {
+            const auto x = static_cast<std::size_t>(col + kPad);
+            const unsigned ctx = static_cast<unsigned>(cur->occ[x - 1]) |
+                                 static_cast<unsigned>(cur->occ[x - 2]) << 1 |
+                                 static_cast<unsigned>(cur->occ[x - 3]) << 2 |
+                                 static_cast<unsigned>(up->occ[x - 1]) << 3 |
+                                 static_cast<unsigned>(up->occ[x]) << 4 |
+                                 static_cast<unsigned>(up->occ[x + 1]) << 5 |
+                                 static_cast<unsigned>(up->occ[x + 2]) << 6 |
+                                 static_cast<unsigned>(up2->occ[x]) << 7;
+            const bool here = !Ops::kDecoding && next < cells.size() && cells[next].row == row &&
+                              cells[next].col == col;
+            if (!ops.bit(m.occupied[ctx], here ? 1 : 0)) continue;
+            std::size_t n = 1;
+            if constexpr (!Ops::kDecoding) {
+                while (next + n < cells.size() && cells[next + n].row == row &&
+                       cells[next + n].col == col)
+                    ++n;
+            }
+            const unsigned mctx =
+                static_cast<unsigned>(cur->multi[x - 1]) | static_cast<unsigned>(up->multi[x]) << 1;
+            if (ops.bit(m.multi[mctx], n > 1 ? 1 : 0))
+                n = 2 + ops.uint(m.extra_returns, static_cast<std::uint32_t>(n - 2));
+            if (done + n > count)
+                throw std::runtime_error("more cells than the " + std::to_string(count) +
+                                         " the header states");
+            const Prediction p = predict(*cur, *up, x, last_k);
+            std::int32_t k =
+                p.value + ops.sint(m.residual[p.cls], Ops::kDecoding ? 0 : cells[next].k - p.value);
+            cur->occ[x] = 1;
+            cur->multi[x] = n > 1 ? 1 : 0;
+            cur->k[x] = k;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (i > 0) {
+                    const std::uint32_t step =
+                        Ops::kDecoding ? 0U
+                                       : static_cast<std::uint32_t>(cells[next + i].k -
+                                                                    cells[next + i - 1].k - 1);
+                    k += 1 + static_cast<std::int32_t>(ops.uint(m.range_step, step));
+                }
+                if constexpr (Ops::kDecoding) out->push_back({row, col, k});
+            }
+            last_k = k;
+            done += n;
+            if constexpr (!Ops::kDecoding) next += n;
+        }
+    }
+    if (done != count)
+        throw std::runtime_error("decoded " + std::to_string(done) + " cells, the header states " +
+                                 std::to_string(count));
+}
+
+}  // namespace
+
+std::int32_t SphericalGrid::columns() const {
+    return static_cast<std::int32_t>(std::ceil(2.0 * kPi / azimuth_step_rad));
+}
+
+std::int32_t SphericalGrid::rows() const {
+    return static_cast<std::int32_t>(std::ceil(kPi / elevation_step_rad));
+}
+
+SphericalGrid make_grid(double alpha_rad, double angle_factor, double range_factor) {
+    if (!(alpha_rad > 0.0 && angle_factor > 0.0 && range_factor > 0.0))
+        throw std::invalid_argument("spherical grid: alpha and factors must be > 0");
+    SphericalGrid g;
+    g.azimuth_step_rad = angle_factor * alpha_rad;
+    g.elevation_step_rad = angle_factor * alpha_rad;
+    g.log_range_step = range_factor * std::tan(0.5 * alpha_rad);
+    if (g.columns() > (1 << 24) || g.rows() > (1 << 23))
+        throw std::invalid_argument("spherical grid: angular step " + std::to_string(alpha_rad) +
+                                    " rad gives more than 2^24 columns");
+    return g;
+}
+
+QuantizedScan quantize_scan(const PointCloud& world_points,
+                            const Eigen::Isometry3d& T_world_sensor,
+                            const SphericalGrid& grid) {
+    const Eigen::Isometry3d T_sensor_world = T_world_sensor.inverse();
+    const std::int32_t columns = grid.columns(), rows = grid.rows();
+    struct Item {
+        Cell cell;
+        std::uint32_t point;
+    };
+    std::vector<Item> items(world_points.size());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, items.size(), 4096),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Eigen::Vector3d p = T_sensor_world * world_points[i].cast<double>();
+                const double range = std::max(p.norm(), kMinRange);
+                const double az = std::atan2(p.y(), p.x());
+                const double el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+                Cell c;
+                c.col = std::clamp(
+                    static_cast<std::int32_t>(std::floor((az + kPi) / grid.azimuth_step_rad)), 0,
+                    columns - 1);
+                c.row = std::clamp(static_cast<std::int32_t>(
+                                       std::floor((el + 0.5 * kPi) / grid.elevation_step_rad)),
+                                   0, rows - 1);
+                c.k = static_cast<std::int32_t>(std::lround(std::log(range) / grid.log_range_step));
+                items[i] = {c, static_cast<std::uint32_t>(i)};
+            }
+        });
+    tbb::parallel_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+        return a.cell != b.cell ? a.cell < b.cell : a.point < b.point;
+    });
+    QuantizedScan q;
+    q.cell_of_point.resize(items.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        if (i == 0 || items[i].cell != items[i - 1].cell) q.cells.push_back(items[i].cell);
+        q.cell_of_point[items[i].point] = static_cast<std::uint32_t>(q.cells.size() - 1);
+    }
+    return q;
+}
+
+PointCloud cell_positions(std::span<const Cell> cells,
+                          const Eigen::Isometry3d& T_world_sensor,
+                          const SphericalGrid& grid) {
+    PointCloud out(cells.size());
+    if (cells.empty()) return out;
+    const Eigen::Matrix3d R = T_world_sensor.linear();
+    const Eigen::Vector3d t = T_world_sensor.translation();
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, cells.size(), 4096),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            // Rows and range bins repeat along a block: cache the last ones.
+            std::int32_t row = -1, k = 0;
+            bool have_k = false;
+            double sin_el = 0, cos_el = 0, range = 0;
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Cell& c = cells[i];
+                if (c.row != row) {
+                    row = c.row;
+                    det_sincos(-0.5 * kPi + (row + 0.5) * grid.elevation_step_rad, sin_el, cos_el);
+                }
+                if (!have_k || c.k != k) {
+                    k = c.k;
+                    have_k = true;
+                    range = det_exp(k * grid.log_range_step);
+                }
+                double sin_az, cos_az;
+                det_sincos(-kPi + (c.col + 0.5) * grid.azimuth_step_rad, sin_az, cos_az);
+                const double x = range * cos_el * cos_az;
+                const double y = range * cos_el * sin_az;
+                const double z = range * sin_el;
+                // Written out: a fixed order of operations, unlike a SIMD product.
+                out[i] = Point3f(
+                    static_cast<float>(((R(0, 0) * x + R(0, 1) * y) + R(0, 2) * z) + t.x()),
+                    static_cast<float>(((R(1, 0) * x + R(1, 1) * y) + R(1, 2) * z) + t.y()),
+                    static_cast<float>(((R(2, 0) * x + R(2, 1) * y) + R(2, 2) * z) + t.z()));
+            }
+        });
+    return out;
+}
+
+std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const SphericalGrid& grid) {
+    RangeEncoder enc;
+    traverse(EncodeOps{enc}, grid, cells, nullptr, cells.size());
+    return enc.finish();
+}
+
+double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid) {
+    BitCounter counter;
+    traverse(CountOps{counter}, grid, cells, nullptr, cells.size());
+    return counter.bits();
+}
+
+std::vector<Cell> decode_cells(std::span<const std::uint8_t> bytes,
+                               const SphericalGrid& grid,
+                               std::size_t count) {
+    RangeDecoder dec(bytes);
+    std::vector<Cell> out;
+    out.reserve(std::min<std::size_t>(count, std::size_t{1} << 20));  // count is untrusted
+    traverse(DecodeOps{dec}, grid, {}, &out, count);
+    if (dec.overrun()) throw std::runtime_error("stream ends before its cells");
+    return out;
+}
+
+}  // namespace recur3d::codec
