@@ -1,0 +1,93 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// The residual of one scan: its data points that nothing decoded so far explains within σ_i,
+// coded with the spherical coder on the coarsest grid that still meets the inlier target (rate
+// control), in bands of rows that decode independently (so decoding runs on every core).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+#include "codec/spherical_coder.hpp"
+#include "stages/types.hpp"
+
+namespace recur3d::codec {
+
+/// Rate control of the residual.
+struct ResidualConfig {
+    /// Share of each scan's data points that must have a decoded point within σ_i; (0, 1].
+    double target_inliers = 0.95;
+    /// Cells per independently decodable band (rows are never split); >= 1024.
+    std::size_t band_cells = 65536;
+    /// Angular steps tried, as multiples of α (finest first).
+    std::vector<double> angle_factors{0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2};
+    /// Log-range steps tried, as multiples of tan(α/2) (finest first).
+    std::vector<double> range_factors{0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0};
+
+    template <class V>
+    void visit(V& v) {
+        v("target_inliers", target_inliers);
+        v("band_cells", band_cells);
+    }
+    void validate() const {
+        if (!(target_inliers > 0.0 && target_inliers <= 1.0))
+            throw std::invalid_argument("target_inliers must be in (0, 1]");
+        if (band_cells < 1024) throw std::invalid_argument("band_cells must be >= 1024");
+    }
+};
+
+/// One independently decodable band of rows.
+struct ResidualBand {
+    std::uint32_t cells = 0;          ///< cells in the band
+    std::vector<std::uint8_t> bytes;  ///< encode_cells stream
+};
+
+/// The coded residual of one scan.
+struct ResidualScan {
+    SphericalGrid grid;               ///< the grid rate control chose (steps 0 when empty)
+    std::vector<ResidualBand> bands;  ///< in row order
+    std::size_t cells() const {
+        std::size_t n = 0;
+        for (const auto& b : bands) n += b.cells;
+        return n;
+    }
+    std::size_t bytes() const {
+        std::size_t n = 0;
+        for (const auto& b : bands) n += b.bytes.size();
+        return n;
+    }
+};
+
+/// What rate control found, for the log and the report.
+struct ResidualReport {
+    std::size_t points = 0;           ///< points of the scan
+    std::size_t already_covered = 0;  ///< explained before the residual (instances, earlier scans)
+    std::size_t coded_points = 0;     ///< points given to the coder
+    std::size_t inliers = 0;          ///< points within σ_i of a decoded point, counted by rate
+                                      ///< control (own cell only: a lower bound of the metric)
+    double angle_factor = 0.0;        ///< chosen steps, multiples of α and tan(α/2)
+    double range_factor = 0.0;
+    bool target_met = false;  ///< false: even the finest grid missed the target
+};
+
+/// Codes the points of one scan whose `covered` flag is 0, choosing the coarsest grid (least
+/// bytes) with which covered + coded points within σ_i of their decoded cell reach
+/// target_inliers of all points; the finest grid if none does. `sigmas` are the σ_i of
+/// `world_points`, `alpha_rad` the α that σ uses. Deterministic whatever the thread count.
+ResidualScan encode_residual(const PointCloud& world_points,
+                             std::span<const std::uint8_t> covered,
+                             std::span<const double> sigmas,
+                             const Eigen::Isometry3d& T_world_sensor,
+                             double alpha_rad,
+                             const ResidualConfig& config,
+                             ResidualReport* report = nullptr);
+
+/// The decoded points of a coded residual, bands in parallel, in cell order. Throws
+/// std::runtime_error naming the band if a stream is inconsistent.
+PointCloud decode_residual(const ResidualScan& scan, const Eigen::Isometry3d& T_world_sensor);
+
+}  // namespace recur3d::codec
