@@ -249,35 +249,60 @@ SphericalGrid make_grid(double alpha_rad, double angle_factor, double range_fact
     return g;
 }
 
+Cell cell_of(const Eigen::Vector3d& p, const SphericalGrid& grid) {
+    const double range = std::max(p.norm(), kMinRange);
+    const double az = std::atan2(p.y(), p.x());
+    const double el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    Cell c;
+    c.col = std::clamp(static_cast<std::int32_t>(std::floor((az + kPi) / grid.azimuth_step_rad)), 0,
+                       grid.columns() - 1);
+    c.row = std::clamp(
+        static_cast<std::int32_t>(std::floor((el + 0.5 * kPi) / grid.elevation_step_rad)), 0,
+        grid.rows() - 1);
+    c.k = static_cast<std::int32_t>(std::lround(std::log(range) / grid.log_range_step));
+    return c;
+}
+
+namespace {
+
+// The angles and range of a cell's centre, and the centre from them: one definition for
+// cell_center and cell_positions, so both give the same bits.
+double row_elevation(std::int32_t row, const SphericalGrid& g) {
+    return -0.5 * kPi + (row + 0.5) * g.elevation_step_rad;
+}
+double col_azimuth(std::int32_t col, const SphericalGrid& g) {
+    return -kPi + (col + 0.5) * g.azimuth_step_rad;
+}
+double bin_range(std::int32_t k, const SphericalGrid& g) { return det_exp(k * g.log_range_step); }
+Eigen::Vector3d center_from(double sin_el, double cos_el, double sin_az, double cos_az, double r) {
+    return {r * cos_el * cos_az, r * cos_el * sin_az, r * sin_el};
+}
+
+}  // namespace
+
+Eigen::Vector3d cell_center(const Cell& c, const SphericalGrid& grid) {
+    double sin_el, cos_el, sin_az, cos_az;
+    det_sincos(row_elevation(c.row, grid), sin_el, cos_el);
+    det_sincos(col_azimuth(c.col, grid), sin_az, cos_az);
+    return center_from(sin_el, cos_el, sin_az, cos_az, bin_range(c.k, grid));
+}
+
 QuantizedScan quantize_scan(const PointCloud& world_points,
                             const Eigen::Isometry3d& T_world_sensor,
                             const SphericalGrid& grid) {
     const Eigen::Isometry3d T_sensor_world = T_world_sensor.inverse();
-    const std::int32_t columns = grid.columns(), rows = grid.rows();
     struct Item {
         Cell cell;
         std::uint32_t point;
     };
     std::vector<Item> items(world_points.size());
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, items.size(), 4096),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Eigen::Vector3d p = T_sensor_world * world_points[i].cast<double>();
-                const double range = std::max(p.norm(), kMinRange);
-                const double az = std::atan2(p.y(), p.x());
-                const double el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
-                Cell c;
-                c.col = std::clamp(
-                    static_cast<std::int32_t>(std::floor((az + kPi) / grid.azimuth_step_rad)), 0,
-                    columns - 1);
-                c.row = std::clamp(static_cast<std::int32_t>(
-                                       std::floor((el + 0.5 * kPi) / grid.elevation_step_rad)),
-                                   0, rows - 1);
-                c.k = static_cast<std::int32_t>(std::lround(std::log(range) / grid.log_range_step));
-                items[i] = {c, static_cast<std::uint32_t>(i)};
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              items[i] = {
+                                  cell_of(T_sensor_world * world_points[i].cast<double>(), grid),
+                                  static_cast<std::uint32_t>(i)};
+                      });
     tbb::parallel_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
         return a.cell != b.cell ? a.cell < b.cell : a.point < b.point;
     });
@@ -294,39 +319,31 @@ PointCloud cell_positions(std::span<const Cell> cells,
                           const Eigen::Isometry3d& T_world_sensor,
                           const SphericalGrid& grid) {
     PointCloud out(cells.size());
-    if (cells.empty()) return out;
-    const Eigen::Matrix3d R = T_world_sensor.linear();
-    const Eigen::Vector3d t = T_world_sensor.translation();
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, cells.size(), 4096),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-            // Rows and range bins repeat along a block: cache the last ones.
-            std::int32_t row = -1, k = 0;
-            bool have_k = false;
-            double sin_el = 0, cos_el = 0, range = 0;
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Cell& c = cells[i];
-                if (c.row != row) {
-                    row = c.row;
-                    det_sincos(-0.5 * kPi + (row + 0.5) * grid.elevation_step_rad, sin_el, cos_el);
-                }
-                if (!have_k || c.k != k) {
-                    k = c.k;
-                    have_k = true;
-                    range = det_exp(k * grid.log_range_step);
-                }
-                double sin_az, cos_az;
-                det_sincos(-kPi + (c.col + 0.5) * grid.azimuth_step_rad, sin_az, cos_az);
-                const double x = range * cos_el * cos_az;
-                const double y = range * cos_el * sin_az;
-                const double z = range * sin_el;
-                // Written out: a fixed order of operations, unlike a SIMD product.
-                out[i] = Point3f(
-                    static_cast<float>(((R(0, 0) * x + R(0, 1) * y) + R(0, 2) * z) + t.x()),
-                    static_cast<float>(((R(1, 0) * x + R(1, 1) * y) + R(1, 2) * z) + t.y()),
-                    static_cast<float>(((R(2, 0) * x + R(2, 1) * y) + R(2, 2) * z) + t.z()));
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          // Rows and range bins repeat along a block: keep the last ones.
+                          std::int32_t row = 0, k = 0;
+                          bool fresh = true;
+                          double sin_el = 0, cos_el = 0, range = 0;
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              const Cell& c = cells[i];
+                              if (fresh || c.row != row) {
+                                  row = c.row;
+                                  det_sincos(row_elevation(row, grid), sin_el, cos_el);
+                              }
+                              if (fresh || c.k != k) {
+                                  k = c.k;
+                                  range = bin_range(k, grid);
+                              }
+                              fresh = false;
+                              double sin_az, cos_az;
+                              det_sincos(col_azimuth(c.col, grid), sin_az, cos_az);
+                              out[i] = transform_fixed(
+                                           T_world_sensor,
+                                           center_from(sin_el, cos_el, sin_az, cos_az, range))
+                                           .cast<float>();
+                          }
+                      });
     return out;
 }
 

@@ -56,6 +56,22 @@ QuantizedScan quantize_scan(const PointCloud& world_points,
                             const Eigen::Isometry3d& T_world_sensor,
                             const SphericalGrid& grid);
 
+/// The centre of a cell in the sensor frame, in double precision (det_math: the same bits on every
+/// machine).
+Eigen::Vector3d cell_center(const Cell& cell, const SphericalGrid& grid);
+
+/// The cell of a sensor-frame point.
+Cell cell_of(const Eigen::Vector3d& p_sensor, const SphericalGrid& grid);
+
+/// T·p written out in a fixed order of operations (unlike a SIMD product): the same bits on
+/// every machine.
+inline Eigen::Vector3d transform_fixed(const Eigen::Isometry3d& T, const Eigen::Vector3d& p) {
+    const auto& M = T.matrix();
+    return {((M(0, 0) * p.x() + M(0, 1) * p.y()) + M(0, 2) * p.z()) + M(0, 3),
+            ((M(1, 0) * p.x() + M(1, 1) * p.y()) + M(1, 2) * p.z()) + M(1, 3),
+            ((M(2, 0) * p.x() + M(2, 1) * p.y()) + M(2, 2) * p.z()) + M(2, 3)};
+}
+
 /// Decoded world-frame position of every cell: the centre of its angular pixel at range
 /// exp(k·Δρ), through det_math (the same bits on every machine).
 PointCloud cell_positions(std::span<const Cell> cells,

@@ -1,0 +1,87 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// The compact file from a model: the alphabet's word points and the instances quantised and
+// coded, then, scan by scan, the data points that nothing decoded so far explains within σ_i
+// (the residual) coded directly; and back. Pure in-memory work: the commands read and write.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "codec/instance_coder.hpp"
+#include "codec/residual_coder.hpp"
+#include "io/r3d_file.hpp"
+#include "stages/types.hpp"
+
+namespace recur3d::pipeline {
+
+/// The `codec:` section of the config: how the compact file is made.
+struct CodecConfig {
+    codec::ResidualConfig residual;            ///< rate control of the directly coded points
+    codec::InstanceQuantization quantization;  ///< steps of instance poses and word points
+    /// A scan's points already explained by earlier scans' decoded points are not coded again.
+    bool cross_scan = true;
+    /// Instance and word-point quantisation: "learn" words (the byte criterion), "none" = every
+    /// point coded directly (no alphabet).
+    std::string words = "learn";
+
+    template <class V>
+    void visit(V& v) {
+        v("target_inliers", residual.target_inliers);
+        v("band_cells", residual.band_cells);
+        v("position_factor", quantization.position_factor);
+        v("rotation_factor", quantization.rotation_factor);
+        v("word_step_m", quantization.word_step_m);
+        v("cross_scan", cross_scan);
+        v("words", words);
+    }
+    void validate() const;
+};
+
+/// What compress needs: the data, its σ_i (DataCloud order: scan by scan), a model of it.
+struct CompactInput {
+    const Dataset* data = nullptr;
+    std::span<const double> sigmas;                ///< σ_i of every point, scan by scan
+    std::span<const double> sigma_alpha;           ///< per scan: the α σ uses
+    double lambda = 1.0;                           ///< σ factor λ
+    const Alphabet* alphabet = nullptr;            ///< may be empty (no words)
+    const Model* model = nullptr;                  ///< instances (may be empty)
+    std::span<const std::uint32_t> instance_scan;  ///< scan of each model instance
+    double epsilon_m = 0.0;                        ///< ε of R̂ (for the decoded instance points)
+    std::string writer;                            ///< "recur3d VERSION"
+    std::string config_yaml;                       ///< stored in the file
+};
+
+/// Per scan: what the file spends and what it explains.
+struct CompactScanReport {
+    std::string name;
+    std::size_t points = 0;                ///< N_s
+    std::size_t instances = 0;             ///< instances of the scan
+    std::size_t instance_bytes = 0;        ///< their stream
+    std::size_t covered_by_instances = 0;  ///< points within σ_i of a decoded instance point
+    std::size_t covered_by_earlier = 0;    ///< points within σ_i of earlier scans' points
+    codec::ResidualReport residual;        ///< rate control
+    std::size_t residual_bytes = 0;
+};
+
+/// The file and what went into it.
+struct CompactResult {
+    io::R3dFile file;
+    std::vector<io::R3dSection> sections;  ///< bytes per section as serialised
+    std::vector<std::uint8_t> bytes;       ///< the serialised file
+    std::vector<CompactScanReport> scans;
+};
+
+/// Builds the compact file. Deterministic whatever the thread count.
+CompactResult compress_model(const CompactInput& input, const CodecConfig& config);
+
+/// The decoded data set: per scan the points (instance points of the scan's instances, then
+/// the residual), world frame, with the sensor pose and α from the file.
+Dataset decompress(const io::R3dFile& file, const codec::DecodedAlphabet* linked = nullptr);
+
+/// The word points of a file's alphabet (embedded, or `linked` if the file links one).
+codec::DecodedAlphabet file_alphabet(const io::R3dFile& file, const codec::DecodedAlphabet* linked);
+
+}  // namespace recur3d::pipeline
