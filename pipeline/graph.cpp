@@ -157,6 +157,7 @@ private:
         detail::add_timing(result_, "features", seconds_since(t_start));
         result_.features = features_.total();
         result_.feature_count = features_.features.size();
+        result_.feature_scan_begin = features_.scan_begin;
 
         t_learning_ = Clock::now();
         learner_ = std::make_unique<AlphabetLearner>(

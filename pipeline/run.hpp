@@ -30,6 +30,8 @@ struct RunResult {
     Reconstruction reconstruction;
     FeatureCounts features;  ///< totals over all scans
     std::size_t feature_count = 0;
+    /// Features of scan s are [feature_scan_begin[s], feature_scan_begin[s + 1]).
+    std::vector<std::size_t> feature_scan_begin;
 };
 
 /// The learner's settings from the config (δ from features.delta_m).

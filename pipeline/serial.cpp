@@ -42,6 +42,7 @@ RunResult run_serial(const Dataset& data, const PipelineConfig& config, const Ru
     detail::finish(learner, data, config, options, std::move(history), result);
     result.features = features.total();
     result.feature_count = features.features.size();
+    result.feature_scan_begin = features.scan_begin;
     detail::write(options, result);
     return result;
 }

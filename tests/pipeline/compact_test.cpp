@@ -1,0 +1,191 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// The compact file end to end in memory: round trip through bytes, thread independence, the
+// quantisation bounds of instance poses, and what quantisation costs in inliers.
+#include "pipeline/compact.hpp"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+
+#include "pipeline/run.hpp"
+#include "sim/simulator.hpp"
+#include "stages/data_cloud.hpp"
+#include "stages/likelihood.hpp"
+#include "stages/metrics.hpp"
+#include "stages/reconstruction.hpp"
+
+namespace recur3d::pipeline {
+namespace {
+
+const Dataset& scene() {
+    static const Dataset d = simulate_preset("tiny_multi", 3, SimulatorConfig{});
+    return d;
+}
+
+// A model learned on the scene with a small budget (the paper's criterion: many instances,
+// which is what exercises the instance coder).
+const RunResult& learned() {
+    static const RunResult r = [] {
+        PipelineConfig c;
+        c.learning.max_candidates = 30;
+        c.learning.candidates_per_round = 5;
+        RunOptions o;
+        o.show_progress = false;
+        return run_serial(scene(), c, o);
+    }();
+    return r;
+}
+
+struct Prepared {
+    std::vector<double> sigmas;
+    std::vector<double> alpha;
+    std::vector<std::uint32_t> instance_scan;
+};
+
+Prepared prepare(const Dataset& data, const RunResult& r) {
+    Prepared p;
+    p.sigmas = compute_sigmas(data, LikelihoodConfig{});
+    for (const Scan& s : data.scans) p.alpha.push_back(coarser_alpha_rad(s));
+    for (const Instance& inst : r.file.model.instances)
+        p.instance_scan.push_back(
+            static_cast<std::uint32_t>(std::upper_bound(r.feature_scan_begin.begin(),
+                                                        r.feature_scan_begin.end(), inst.feature) -
+                                       r.feature_scan_begin.begin() - 1));
+    return p;
+}
+
+CompactResult compress_scene(const Prepared& p, const CodecConfig& config) {
+    CompactInput in;
+    in.data = &scene();
+    in.sigmas = p.sigmas;
+    in.sigma_alpha = p.alpha;
+    in.alphabet = &learned().file.alphabet;
+    in.model = &learned().file.model;
+    in.instance_scan = p.instance_scan;
+    in.epsilon_m = learned().file.epsilon_m;
+    in.writer = "test";
+    in.config_yaml = "a: 1\n";
+    return compress_model(in, config);
+}
+
+PointCloud all_points(const Dataset& d) {
+    PointCloud out;
+    for (const Scan& s : d.scans) out.insert(out.end(), s.points.begin(), s.points.end());
+    return out;
+}
+
+TEST(Compact, RoundTripThroughBytesIsBitExactAndThreadIndependent) {
+    const Prepared p = prepare(scene(), learned());
+    ASSERT_GT(learned().file.model.instances.size(), 100U);
+    CompactResult one, four;
+    tbb::task_arena(1).execute([&] { one = compress_scene(p, CodecConfig{}); });
+    tbb::task_arena(4).execute([&] { four = compress_scene(p, CodecConfig{}); });
+    EXPECT_EQ(one.bytes, four.bytes);  // the same file whatever the thread count
+
+    const io::R3dFile parsed = io::parse_r3d(one.bytes, "mem");
+    Dataset a, b;
+    tbb::task_arena(1).execute([&] { a = decompress(parsed); });
+    tbb::task_arena(4).execute([&] { b = decompress(one.file); });
+    ASSERT_EQ(a.scans.size(), scene().scans.size());
+    for (std::size_t s = 0; s < a.scans.size(); ++s) {
+        EXPECT_EQ(a.scans[s].points, b.scans[s].points) << s;
+        EXPECT_EQ(a.scans[s].name, scene().scans[s].name);
+        EXPECT_TRUE(a.scans[s].T_world_sensor.matrix() == scene().scans[s].T_world_sensor.matrix());
+        // Decoded: the scan's instance points and its residual cells.
+        EXPECT_GE(a.scans[s].points.size(), one.file.residual[s].cells());
+    }
+}
+
+TEST(Compact, DecodedInstancePosesLieWithinTheQuantisationSteps) {
+    const Prepared p = prepare(scene(), learned());
+    const CodecConfig config;
+    const CompactResult r = compress_scene(p, config);
+    const auto alphabet = file_alphabet(r.file, nullptr);
+    const auto& q = config.quantization;
+    std::size_t checked = 0;
+    for (std::size_t s = 0; s < scene().scans.size(); ++s) {
+        const auto& info = r.file.scans[s];
+        const codec::ScanFrame frame{info.T_world_sensor, info.alpha_rad, info.sigma_factor};
+        const auto decoded =
+            codec::decode_instances(r.file.instances[s].bytes, r.file.instances[s].count,
+                                    r.file.alphabet.words, alphabet.delta_m, frame, q);
+        // Match each original instance of the scan to a decoded one of the same word within
+        // the bound (the stream reorders them).
+        std::vector<std::uint8_t> used(decoded.size(), 0);
+        for (std::size_t j = 0; j < learned().file.model.instances.size(); ++j) {
+            if (p.instance_scan[j] != s) continue;
+            const Instance& inst = learned().file.model.instances[j];
+            const Eigen::Vector3d t = inst.T_world_word.translation();
+            const double range = (t - info.T_world_sensor.translation()).norm();
+            const double a = q.position_factor * info.alpha_rad;
+            // Half the pixel diagonal in angle, half a bin in log range, as metres.
+            const double bound =
+                range * (std::exp(0.5 * q.position_factor * std::tan(0.5 * info.alpha_rad)) - 1.0) +
+                range * 1.001 * 0.5 * std::hypot(a, a) + 1e-6;
+            const double rot_step =
+                std::clamp(q.rotation_factor * info.sigma_factor * range * 1.01 / alphabet.delta_m,
+                           1e-6, 0.25);
+            bool found = false;
+            for (std::size_t k = 0; k < decoded.size() && !found; ++k) {
+                if (used[k] || decoded[k].word != inst.word) continue;
+                if ((decoded[k].T_world_word.translation() - t).norm() > bound) continue;
+                const Eigen::AngleAxisd d(decoded[k].T_world_word.linear() *
+                                          inst.T_world_word.linear().transpose());
+                if (d.angle() > 0.5 * std::sqrt(3.0) * rot_step * 1.01 + 1e-9) continue;
+                used[k] = 1;
+                found = true;
+            }
+            EXPECT_TRUE(found) << "instance " << j;
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, learned().file.model.instances.size());
+}
+
+// Quantising the instances costs at most 0.5 percentage points of inliers at σ (issue 12).
+TEST(Compact, QuantisationCostsAtMostHalfAPointOfInliers) {
+    const Prepared p = prepare(scene(), learned());
+    const CompactResult r = compress_scene(p, CodecConfig{});
+    const auto alphabet = file_alphabet(r.file, nullptr);
+    std::vector<std::vector<codec::DecodedInstance>> decoded(scene().scans.size());
+    for (std::size_t s = 0; s < decoded.size(); ++s) {
+        const auto& info = r.file.scans[s];
+        decoded[s] = codec::decode_instances(
+            r.file.instances[s].bytes, r.file.instances[s].count, r.file.alphabet.words,
+            alphabet.delta_m, {info.T_world_sensor, info.alpha_rad, info.sigma_factor},
+            r.file.quantization);
+    }
+    const PointCloud quantised = codec::place_instances(alphabet, decoded, nullptr);
+    const Reconstruction exact =
+        reconstruct(learned().file.alphabet, learned().file.model, learned().file.epsilon_m);
+    const PointCloud data = all_points(scene());
+    const double before = coverage(data, p.sigmas, exact.points, 1.0).inlier_rate;
+    const double after = coverage(data, p.sigmas, quantised, 1.0).inlier_rate;
+    EXPECT_GT(before, 0.3);
+    EXPECT_GE(after, before - 0.005) << "before " << before << ", after " << after;
+}
+
+// With no words the file codes every point directly and still meets the target.
+TEST(Compact, ResidualAloneMeetsTheInlierTarget) {
+    const Prepared p = prepare(scene(), learned());
+    CompactInput in;
+    in.data = &scene();
+    in.sigmas = p.sigmas;
+    in.sigma_alpha = p.alpha;
+    for (double target : {0.9, 0.95, 0.99}) {
+        CodecConfig config;
+        config.residual.target_inliers = target;
+        const CompactResult r = compress_model(in, config);
+        const Dataset d = decompress(io::parse_r3d(r.bytes, "mem"));
+        const double inliers =
+            coverage(all_points(scene()), p.sigmas, all_points(d), 1.0).inlier_rate;
+        EXPECT_GE(inliers, target);
+        EXPECT_EQ(r.file.alphabet.words, 0U);
+    }
+}
+
+}  // namespace
+}  // namespace recur3d::pipeline
