@@ -55,6 +55,43 @@ Dataset preset_tiny(std::uint64_t seed, const SimulatorConfig& config) {
     return simulate_dataset(scene, sensor, {sensor_pose(0.0, 0.0, 1.0, 0.0)}, seed, "tiny");
 }
 
+// Five scans of different sizes in a small closed room, for tests that need several scans in
+// flight: more scans than the flow graph lets in at once (kScansInFlight = 4), each with its own
+// pose and field of view, largest first (on several threads the first scan tends to finish
+// last, so the sequencer has later ones to hold back). A configured FOV overrides all alike.
+Dataset preset_tiny_multi(std::uint64_t seed, const SimulatorConfig& config) {
+    Scene scene;
+    scene.add(make_quad({-1.0, -2.0, 0.0}, {5.5, 0.0, 0.0}, {0.0, 4.0, 0.0}));  // floor
+    scene.add(make_quad({4.5, -2.0, 0.0}, {0.0, 4.0, 0.0}, {0.0, 0.0, 2.5}));   // walls
+    scene.add(make_quad({-1.0, -2.0, 0.0}, {0.0, 4.0, 0.0}, {0.0, 0.0, 2.5}));
+    scene.add(make_quad({-1.0, 2.0, 0.0}, {5.5, 0.0, 0.0}, {0.0, 0.0, 2.5}));
+    scene.add(make_quad({-1.0, -2.0, 0.0}, {5.5, 0.0, 0.0}, {0.0, 0.0, 2.5}));
+    scene.add(make_box(Eigen::Vector3d(1.8, 0.2, 0.0), Eigen::Vector3d(2.3, 0.7, 0.5)));
+    scene.add(make_box(Eigen::Vector3d(3.3, -1.0, 0.2), Eigen::Vector3d(0.6, 0.4, 0.4), 0.4));
+    scene.add(make_cylinder({2.0, -0.6, 0.0}, {2.0, -0.6, 0.9}, 0.12));
+    add_chair(scene, {3.4, 1.3, 0.0}, -2.0);
+    struct View {
+        Eigen::Isometry3d pose;
+        double fov_h_deg, elev_min_deg, elev_max_deg;
+    };
+    const std::vector<View> views = {{sensor_pose(0.0, 0.0, 1.0, 0.0), 45.0, -25.0, 0.0},
+                                     {sensor_pose(0.6, -1.2, 1.0, 0.5), 35.0, -25.0, 0.0},
+                                     {sensor_pose(4.0, 1.4, 1.0, -2.6), 30.0, -20.0, 0.0},
+                                     {sensor_pose(3.9, -1.5, 1.2, 2.4), 25.0, -30.0, -15.0},
+                                     {sensor_pose(-0.5, 1.5, 0.8, -0.6), 20.0, -20.0, -5.0}};
+    const RayCaster caster(scene);
+    Dataset data;
+    data.name = "tiny_multi";
+    for (std::size_t k = 0; k < views.size(); ++k) {
+        const View& v = views[k];
+        const SensorModel sensor = make_sensor(SensorKind::kTilting2d, config, v.fov_h_deg,
+                                               v.elev_min_deg, v.elev_max_deg);
+        data.scans.push_back(
+            simulate_scan(caster, sensor, v.pose, seed, static_cast<std::uint32_t>(k)));
+    }
+    return data;
+}
+
 Dataset preset_corridor_person(std::uint64_t seed, const SimulatorConfig& config) {
     const Scene scene = make_building_corridor_scene({12.6, 0.15}, std::numbers::pi);
     const SensorModel sensor = make_sensor(SensorKind::kTilting2d, config, kCorridorFovH,
@@ -246,7 +283,8 @@ Dataset simulate_dataset(const Scene& scene,
 }
 
 std::vector<std::string> simulator_presets() {
-    return {"corridor_person", "corridor_person_2", "corridor_31", "campus_360", "tiny"};
+    return {"corridor_person", "corridor_person_2", "corridor_31", "campus_360", "tiny",
+            "tiny_multi"};
 }
 
 Dataset simulate_preset(const std::string& name,
@@ -258,6 +296,7 @@ Dataset simulate_preset(const std::string& name,
     if (name == "corridor_31") return preset_corridor_31(seed, config);
     if (name == "campus_360") return preset_campus_360(seed, config);
     if (name == "tiny") return preset_tiny(seed, config);
+    if (name == "tiny_multi") return preset_tiny_multi(seed, config);
     std::string valid;
     for (const auto& p : simulator_presets()) valid += (valid.empty() ? "" : ", ") + p;
     throw std::invalid_argument("unknown simulator preset '" + name + "'; valid presets: " + valid);

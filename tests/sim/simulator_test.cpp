@@ -223,7 +223,7 @@ TEST(Simulator, UnknownPresetListsValidNames) {
     } catch (const std::invalid_argument& e) {
         EXPECT_STREQ(e.what(),
                      "unknown simulator preset 'nope'; valid presets: corridor_person, "
-                     "corridor_person_2, corridor_31, campus_360, tiny");
+                     "corridor_person_2, corridor_31, campus_360, tiny, tiny_multi");
     }
 }
 
@@ -246,6 +246,31 @@ TEST(SimulatorPresets, Tiny) {
     expect_scans_well_formed(d, "tiny", 1);
     EXPECT_GE(d.total_points(), 2000u);
     EXPECT_LE(d.total_points(), 6000u);
+}
+
+TEST(SimulatorPresets, TinyMulti) {
+    const Dataset d = simulate_preset("tiny_multi", 1, SimulatorConfig{});
+    expect_scans_well_formed(d, "tiny_multi", 5);
+    // The room is closed, so every ray returns: azimuths × elevations of each scan's field of
+    // view at 0.5°. Largest first (it tends to finish last in the flow graph); more scans than
+    // the graph lets in at once (4).
+    const std::size_t expected[] = {91 * 51, 71 * 51, 61 * 41, 51 * 31, 41 * 31};
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(d.scans[k].points.size(), expected[k]) << k;
+    // Five different poses, each inside the room.
+    for (std::size_t k = 0; k < 5; ++k) {
+        const Eigen::Vector3d o = sensor_origin(d.scans[k]);
+        EXPECT_TRUE(o.x() > -1.0 && o.x() < 4.5 && o.y() > -2.0 && o.y() < 2.0) << k;
+        for (std::size_t j = 0; j < k; ++j)
+            EXPECT_GT((o - sensor_origin(d.scans[j])).norm(), 1.0) << k << " vs " << j;
+    }
+    // Same seed, same bits; another seed changes the noise of every scan.
+    EXPECT_TRUE(same_bits(d, simulate_preset("tiny_multi", 1, SimulatorConfig{})));
+    const Dataset other = simulate_preset("tiny_multi", 2, SimulatorConfig{});
+    for (std::size_t k = 0; k < 5; ++k)
+        EXPECT_NE(std::memcmp(d.scans[k].points.data(), other.scans[k].points.data(),
+                              d.scans[k].points.size() * sizeof(Point3f)),
+                  0)
+            << k;
 }
 
 TEST(SimulatorPresets, CorridorPerson) {
