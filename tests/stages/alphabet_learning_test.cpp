@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -239,13 +240,32 @@ TEST(LearnerScenes, RepeatedObjectsReuseTheirWords) {
                     l.instance_word(static_cast<std::uint32_t>(cpy * per_copy + k));
         }
     EXPECT_GE(static_cast<double>(same), 0.9 * static_cast<double>(total));
-    // Words made on one copy explain the others: instances on copies whose feature was never a
-    // candidate's source.
+    // Words made on one copy explain the others. Some copy must have supplied no word (with a
+    // word source on every copy, the test would show no reuse at all), and the points of each
+    // such copy must still be reconstructed, by instances of words made elsewhere: an R̂ point
+    // within 2σ_i (one beam spacing) of nearly every point.
     std::set<std::uint32_t> source_copies;
     for (const auto& w : l.alphabet().words)
         source_copies.insert(w.source_feature / static_cast<std::uint32_t>(per_copy));
     EXPECT_EQ(l.model().instances.size(), features.size());
-    EXPECT_LT(source_copies.size(), static_cast<std::size_t>(copies) + 1);
+    ASSERT_LT(source_copies.size(), static_cast<std::size_t>(copies))
+        << "every copy supplied a word: nothing shows that words carry over";
+    const Reconstruction r = l.reconstruction();
+    const KdTree tree(r.points);
+    const std::size_t points_per_copy = l.cloud().size() / static_cast<std::size_t>(copies);
+    ASSERT_EQ(points_per_copy * static_cast<std::size_t>(copies), l.cloud().size());
+    for (std::uint32_t cpy = 0; cpy < static_cast<std::uint32_t>(copies); ++cpy) {
+        if (source_copies.count(cpy) != 0) continue;
+        std::size_t near = 0;
+        for (std::size_t i = cpy * points_per_copy; i < (cpy + 1) * points_per_copy; ++i) {
+            Neighbor n;
+            if (tree.nearest(l.cloud().points()[i], n) &&
+                std::sqrt(static_cast<double>(n.squared_dist)) <= 2.0 * l.sigmas()[i])
+                ++near;
+        }
+        EXPECT_GE(static_cast<double>(near), 0.95 * static_cast<double>(points_per_copy))
+            << "copy " << cpy << " (no word of its own) is poorly reconstructed";
+    }
 }
 
 }  // namespace
