@@ -26,7 +26,7 @@ namespace recur3d::codec {
 struct InstanceQuantization {
     double position_factor = 0.15;  ///< position steps as multiples of α and tan(α/2); > 0
     double rotation_factor = 0.15;  ///< rotation step = this · σ(range)/δ radians; > 0
-    double word_step_m = 0.0;      ///< word point grid, metres; 0 = ε/2 of the run
+    double word_step_m = 0.0;       ///< word point grid, metres; 0 = ε/2 of the run
 
     template <class V>
     void visit(V& v) {

@@ -70,3 +70,11 @@ simulator:
   alpha_v_deg: 0.5
   fov_h_deg: 0.0
   fov_v_deg: 0.0
+codec:
+  target_inliers: 0.95
+  band_cells: 65536
+  position_factor: 0.15
+  rotation_factor: 0.15
+  word_step_m: 0.0
+  cross_scan: true
+  words: "learn"

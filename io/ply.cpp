@@ -352,7 +352,8 @@ Scan read_ply(const std::string& path, const InputConfig& config) {
 void write_ply(const std::string& path,
                const PointCloud& points,
                const std::vector<std::array<std::uint8_t, 3>>* rgb,
-               PlyEncoding encoding) {
+               PlyEncoding encoding,
+               const std::vector<std::string>* comments) {
     const std::size_t n = points.size();
     if (rgb && rgb->size() != n)
         throw std::runtime_error(path + ": expected " + std::to_string(n) +
@@ -362,7 +363,14 @@ void write_ply(const std::string& path,
     out.reserve(256 + n * (ascii ? 48 : 15));
     out += "ply\nformat ";
     out += ascii ? "ascii" : "binary_little_endian";
-    out += " 1.0\ncomment written by recur3d\nelement vertex " + std::to_string(n) + "\n";
+    out += " 1.0\ncomment written by recur3d\n";
+    if (comments != nullptr)
+        for (const std::string& c : *comments) {
+            if (c.find('\n') != std::string::npos)
+                throw std::invalid_argument(path + ": a PLY comment cannot hold a line break");
+            out += "comment " + c + "\n";
+        }
+    out += "element vertex " + std::to_string(n) + "\n";
     out += "property float x\nproperty float y\nproperty float z\n";
     if (rgb) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     out += "end_header\n";

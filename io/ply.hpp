@@ -25,10 +25,11 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config);
 Scan read_ply(const std::string& path, const InputConfig& config = InputConfig{});
 
 /// Writes vertices x y z float32 and, if rgb is given (one entry per point), red green blue
-/// uchar; one buffered write to PATH.tmp, then a rename.
+/// uchar, and `comments` as header comment lines; one buffered write to PATH.tmp, then a rename.
 void write_ply(const std::string& path,
                const PointCloud& points,
                const std::vector<std::array<std::uint8_t, 3>>* rgb,
-               PlyEncoding encoding);
+               PlyEncoding encoding,
+               const std::vector<std::string>* comments = nullptr);
 
 }  // namespace recur3d::io

@@ -64,13 +64,6 @@ codec::ScanFrame frame_of(const io::R3dScan& s) {
 
 }  // namespace
 
-void CodecConfig::validate() const {
-    residual.validate();
-    quantization.validate();
-    if (words != "learn" && words != "none")
-        throw std::invalid_argument("words must be \"learn\" or \"none\"");
-}
-
 codec::DecodedAlphabet file_alphabet(const io::R3dFile& file,
                                      const codec::DecodedAlphabet* linked) {
     if (!file.alphabet.link.empty()) {

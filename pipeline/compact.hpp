@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/codec_config.hpp"
 #include "codec/instance_coder.hpp"
 #include "codec/residual_coder.hpp"
 #include "io/r3d_file.hpp"
@@ -17,28 +18,7 @@
 
 namespace recur3d::pipeline {
 
-/// The `codec:` section of the config: how the compact file is made.
-struct CodecConfig {
-    codec::ResidualConfig residual;            ///< rate control of the directly coded points
-    codec::InstanceQuantization quantization;  ///< steps of instance poses and word points
-    /// A scan's points already explained by earlier scans' decoded points are not coded again.
-    bool cross_scan = true;
-    /// Instance and word-point quantisation: "learn" words (the byte criterion), "none" = every
-    /// point coded directly (no alphabet).
-    std::string words = "learn";
-
-    template <class V>
-    void visit(V& v) {
-        v("target_inliers", residual.target_inliers);
-        v("band_cells", residual.band_cells);
-        v("position_factor", quantization.position_factor);
-        v("rotation_factor", quantization.rotation_factor);
-        v("word_step_m", quantization.word_step_m);
-        v("cross_scan", cross_scan);
-        v("words", words);
-    }
-    void validate() const;
-};
+using codec::CodecConfig;
 
 /// What compress needs: the data, its σ_i (DataCloud order: scan by scan), a model of it.
 struct CompactInput {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/codec_config.hpp"
 #include "io/input_config.hpp"
 #include "sim/simulator.hpp"
 #include "stages/alphabet_learning.hpp"
@@ -36,6 +37,7 @@ struct PipelineConfig {
     ReductionConfig reduction;            ///< instance reduction (sec. III-D)
     MetricsConfig metrics;                ///< evaluation
     SimulatorConfig simulator;            ///< `simulate` and `demo`: sensor noise, range, α, FOV
+    codec::CodecConfig codec;             ///< the compact file: rate control, quantisation
 
     template <class V>
     void visit(V& v) {
@@ -51,6 +53,7 @@ struct PipelineConfig {
         v("reduction", reduction);
         v("metrics", metrics);
         v("simulator", simulator);
+        v("codec", codec);
     }
 };
 

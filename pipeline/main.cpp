@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     register_features_commands(app, global, action);
     register_reproduce_command(app, global, action);
     register_sweep_command(app, global, action);
+    register_compress_commands(app, global, action);
 
     try {
         app.parse(argc, argv);

@@ -96,4 +96,22 @@ int run_program(const std::vector<std::string>& argv) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+void check_output_path(const std::string& path) {
+    const std::filesystem::path p(path);
+    const std::filesystem::path parent = p.parent_path().empty() ? "." : p.parent_path();
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec)
+        throw std::runtime_error(path + ": cannot create the folder " + parent.string() + ": " +
+                                 ec.message());
+    // A probe file next to the output: the same rights the final rename needs.
+    const std::filesystem::path probe = parent / (p.filename().string() + ".probe");
+    {
+        std::ofstream f(probe);
+        if (!f)
+            throw std::runtime_error(path + ": the folder " + parent.string() + " is not writable");
+    }
+    std::filesystem::remove(probe, ec);
+}
+
 }  // namespace recur3d::pipeline

@@ -20,6 +20,10 @@ std::string source_commit();
 /// One line about the machine: CPU model, cores, memory.
 std::string machine_description();
 
+/// Checks before any work that `path` can be written: creates a missing parent folder, and
+/// throws std::runtime_error naming the path if the folder is not writable.
+void check_output_path(const std::string& path);
+
 /// Runs argv[0] with the arguments (no shell); returns its exit status (-1 if it did not run).
 int run_program(const std::vector<std::string>& argv);
 

@@ -35,16 +35,6 @@ double deterministic_sum(std::size_t n, F&& term) {
         [](double a, double b) { return a + b; }, tbb::simple_partitioner());
 }
 
-double scan_alpha(const Scan& scan, const std::string& mode) {
-    const double h = scan.alpha_h_rad;
-    const double v = scan.alpha_v_rad;
-    if (h <= 0.0 && v <= 0.0) return 0.0;
-    if (h <= 0.0) return v;  // one axis unknown: the known one is the only spacing we have
-    if (v <= 0.0) return h;
-    if (mode == "finer") return std::min(h, v);
-    if (mode == "mean") return 0.5 * (h + v);
-    return std::max(h, v);
-}
 
 }  // namespace
 
@@ -60,12 +50,24 @@ void LikelihoodConfig::validate() const {
         throw std::invalid_argument("criterion must be \"bic\" or \"mdl\"");
 }
 
+double sigma_alpha_rad(const Scan& scan, const LikelihoodConfig& config) {
+    const std::string& mode = config.sigma_alpha;
+    const double h = scan.alpha_h_rad;
+    const double v = scan.alpha_v_rad;
+    if (h <= 0.0 && v <= 0.0) return 0.0;
+    if (h <= 0.0) return v;  // one axis unknown: the known one is the only spacing we have
+    if (v <= 0.0) return h;
+    if (mode == "finer") return std::min(h, v);
+    if (mode == "mean") return 0.5 * (h + v);
+    return std::max(h, v);
+}
+
 std::vector<double> compute_sigmas(const Dataset& data, const LikelihoodConfig& config) {
     std::vector<double> sigmas;
     sigmas.reserve(data.total_points());
     for (std::size_t s = 0; s < data.scans.size(); ++s) {
         const Scan& scan = data.scans[s];
-        const double alpha = scan_alpha(scan, config.sigma_alpha);
+        const double alpha = sigma_alpha_rad(scan, config);
         if (!(alpha > 0.0) && !scan.points.empty())
             throw std::invalid_argument("scan " + std::to_string(s) + " (" + scan.name +
                                         ") has unknown angular resolution (alpha = 0)");

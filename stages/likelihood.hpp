@@ -38,6 +38,10 @@ struct LikelihoodConfig {
     void validate() const;
 };
 
+/// The α of Eq. (13) for a scan: the coarser, finer or mean of (α_h, α_v) as configured; the
+/// known axis if one is 0; 0 if both are.
+double sigma_alpha_rad(const Scan& scan, const LikelihoodConfig& config);
+
 /// σ_i = λ·range_i·tan(α/2) (Eq. 13) for every point in DataCloud order (scan by scan), range
 /// from the point's own scan origin. Throws std::invalid_argument naming the scan if its α is
 /// unknown (0) or a σ_i is not positive and finite.
