@@ -7,6 +7,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -68,7 +69,7 @@ struct DecodeOps {
 
 constexpr int kPad = 3;            // columns of padding either side of a row buffer
 constexpr int kOccupancyBits = 8;  // neighbours in the occupancy context
-constexpr int kResidualClasses = 16;
+constexpr int kResidualClasses = 11 * 16;
 
 // What the coder remembers of one row: occupancy, nearest range bin and whether the pixel had
 // more than one return, per column.
@@ -76,8 +77,12 @@ struct RowBuffer {
     std::vector<std::uint8_t> occ;
     std::vector<std::uint8_t> multi;
     std::vector<std::int32_t> k;
+    std::vector<std::int32_t> residual;  // of the nearest return's range bin
     explicit RowBuffer(std::size_t columns)
-        : occ(columns + 2 * kPad, 0), multi(columns + 2 * kPad, 0), k(columns + 2 * kPad, 0) {}
+        : occ(columns + 2 * kPad, 0),
+          multi(columns + 2 * kPad, 0),
+          k(columns + 2 * kPad, 0),
+          residual(columns + 2 * kPad, 0) {}
     void clear() {
         std::fill(occ.begin(), occ.end(), std::uint8_t{0});
         std::fill(multi.begin(), multi.end(), std::uint8_t{0});
@@ -103,33 +108,88 @@ int bit_length(std::uint32_t v) {
     return n;
 }
 
-// Prediction of a pixel's nearest range bin from its causal neighbours (x = column + kPad) and
-// the class that picks the residual's model: with left, up and up-left the median edge
-// detector of LOCO-I, its class the local gradient; with fewer neighbours the nearest one.
+// Prediction of a pixel's nearest range bin from causal neighbours. Range images at fine angular
+// steps are sparse (a beam every 2–3 columns and rows), so the neighbours are the nearest coded
+// pixels, not the adjacent ones: left = the last pixel of this row within kLeftReach columns,
+// up = the nearest pixel of the kUpRows rows above within two columns, up-left = the same
+// around the left pixel's column. With all three the median edge detector of LOCO-I predicts,
+// else the nearest one does. The class that picks the residual's model combines the local
+// gradient (or which neighbour predicted), how far the left pixel is, and how large the left
+// pixel's own residual was.
+constexpr int kLeftReach = 6;
+constexpr int kUpRows = 3;
+
 struct Prediction {
     std::int32_t value;
     int cls;
+    int gradient = -1;      ///< with all three neighbours: the gradient class 0..6, else −1
+    std::int32_t med = 0;   ///< the median predictor's value
+    std::int32_t left = 0;  ///< the left pixel's value
 };
-Prediction predict(const RowBuffer& cur, const RowBuffer& up, std::size_t x, std::int32_t last_k) {
-    const bool l = cur.occ[x - 1] != 0, u = up.occ[x] != 0, ul = up.occ[x - 1] != 0;
-    const std::int32_t kl = cur.k[x - 1], ku = up.k[x], kul = up.k[x - 1];
-    if (l && u && ul) {
-        const std::int32_t hi = std::max(kl, ku), lo = std::min(kl, ku);
-        const std::int32_t value = kul >= hi ? lo : (kul <= lo ? hi : kl + ku - kul);
-        const auto activity = static_cast<std::uint32_t>(std::abs(kl - kul)) +
-                              static_cast<std::uint32_t>(std::abs(ku - kul));
-        return {value, std::min(bit_length(activity), 6)};
+
+// Which of the median and the left predictor has erred less lately, per gradient class (decayed
+// sums of absolute errors): beams of a spinning lidar along a row often see one surface while
+// the row above sees another, and then the left pixel alone predicts better.
+struct PredictorChoice {
+    std::array<std::uint32_t, 7> med_error{};
+    std::array<std::uint32_t, 7> left_error{};
+    void update(const Prediction& p, std::int32_t k) {
+        if (p.gradient < 0) return;
+        const auto g = static_cast<std::size_t>(p.gradient);
+        const auto err = [](std::int32_t a, std::int32_t b) {
+            return std::min<std::uint32_t>(static_cast<std::uint32_t>(std::abs(a - b)), 64U) << 4;
+        };
+        med_error[g] = med_error[g] - (med_error[g] >> 4) + err(k, p.med);
+        left_error[g] = left_error[g] - (left_error[g] >> 4) + err(k, p.left);
     }
-    if (l && cur.occ[x - 2] != 0) {
-        const std::int32_t step = kl - cur.k[x - 2];
-        const auto len = bit_length(static_cast<std::uint32_t>(std::abs(step)));
-        return {std::abs(step) < 8 ? kl + step : kl, 7 + std::min(len, 3)};
+};
+
+// The nearest occupied pixel around column x in the rows above (up[0] = the row just above).
+const std::int32_t* nearest_up(const RowBuffer* const* up, std::size_t x) {
+    static constexpr int kOrder[5] = {0, -1, 1, -2, 2};
+    for (int r = 0; r < kUpRows; ++r)
+        for (int d : kOrder) {
+            const std::size_t c = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(x) + d);
+            if (up[r]->occ[c] != 0) return &up[r]->k[c];
+        }
+    return nullptr;
+}
+
+int magnitude_class(std::int32_t residual) {
+    const std::int32_t a = std::abs(residual);
+    return a == 0 ? 0 : (a <= 2 ? 1 : 2);
+}
+
+Prediction predict(const RowBuffer& cur,
+                   const RowBuffer* const* up,
+                   std::size_t x,
+                   std::size_t left_x,  // column (+kPad) of the last pixel of the row, 0 = none
+                   std::int32_t last_k,
+                   const PredictorChoice& choice) {
+    const bool l = left_x != 0 && x - left_x <= kLeftReach;
+    const std::int32_t* u = nearest_up(up, x);
+    const int distance = l ? std::min(static_cast<int>(x - left_x), 3) - 1 : 3;  // 0..3
+    const int magnitude = l ? magnitude_class(cur.residual[left_x]) : 3;         // 0..3
+    const int context = distance * 4 + magnitude;                                // 0..15
+    if (l && u != nullptr) {
+        const std::int32_t* ul = nearest_up(up, left_x);
+        const std::int32_t kl = cur.k[left_x], ku = *u;
+        if (ul != nullptr) {
+            const std::int32_t kul = *ul;
+            const std::int32_t hi = std::max(kl, ku), lo = std::min(kl, ku);
+            const std::int32_t value = kul >= hi ? lo : (kul <= lo ? hi : kl + ku - kul);
+            const auto activity = static_cast<std::uint32_t>(std::abs(kl - kul)) +
+                                  static_cast<std::uint32_t>(std::abs(ku - kul));
+            const int g = std::min(bit_length(activity), 6);
+            const bool use_left = choice.left_error[static_cast<std::size_t>(g)] <
+                                  choice.med_error[static_cast<std::size_t>(g)];
+            return {use_left ? kl : value, g * 16 + context, g, value, kl};
+        }
+        return {kl, 7 * 16 + context};
     }
-    if (l) return {kl, 11};
-    if (u) return {ku, 12};
-    if (up.occ[x + 1] != 0) return {up.k[x + 1], 13};
-    if (cur.occ[x - 2] != 0) return {cur.k[x - 2], 14};
-    return {last_k, 15};
+    if (l) return {cur.k[left_x], 8 * 16 + context};
+    if (u != nullptr) return {*u, 9 * 16 + context};
+    return {last_k, 10 * 16 + context};
 }
 
 // The one traversal of the range image. Encoding and counting read `cells` (sorted, unique);
@@ -153,17 +213,23 @@ void traverse(Ops ops,
                                  std::to_string(span_rows) + " outside the grid's " +
                                  std::to_string(rows));
     const auto width = static_cast<std::size_t>(columns);
-    RowBuffer rb0(width), rb1(width), rb2(width);
-    RowBuffer* cur = &rb0;
-    RowBuffer* up = &rb1;
-    RowBuffer* up2 = &rb2;
+    // The current row and the kUpRows rows above it, rotated as the rows advance.
+    std::vector<RowBuffer> buffers(kUpRows + 1, RowBuffer(width));
+    RowBuffer* cur = &buffers[0];
+    std::array<const RowBuffer*, kUpRows> up{};
+    for (int r = 0; r < kUpRows; ++r)
+        up[static_cast<std::size_t>(r)] = &buffers[static_cast<std::size_t>(r + 1)];
     std::size_t next = 0;  // encoding: the next cell to code
     std::size_t done = 0;  // cells coded so far
     std::int32_t last_k = 0;
+    PredictorChoice choice;
     int prev_nonempty = 1;
     for (std::int32_t row = first_row; row <= first_row + span_rows; ++row) {
-        std::swap(up2, up);
-        std::swap(up, cur);  // the old `up2` buffer is reused for the current row
+        RowBuffer* oldest = const_cast<RowBuffer*>(up[kUpRows - 1]);  // reused for this row
+        for (int r = kUpRows - 1; r > 0; --r)
+            up[static_cast<std::size_t>(r)] = up[static_cast<std::size_t>(r - 1)];
+        up[0] = cur;
+        cur = oldest;
         cur->clear();
         if constexpr (Ops::kDecoding) {
             // A corrupt header can claim millions of rows: stop at the end of the stream.
@@ -174,16 +240,17 @@ void traverse(Ops ops,
                     Ops::kDecoding ? 0 : (next < cells.size() && cells[next].row == row));
         prev_nonempty = nonempty;
         if (!nonempty) continue;
+        std::size_t left_x = 0;  // the last coded pixel of this row (+kPad), 0 = none yet
         for (std::int32_t col = 0; col < columns; ++col) {
             const auto x = static_cast<std::size_t>(col + kPad);
             const unsigned ctx = static_cast<unsigned>(cur->occ[x - 1]) |
                                  static_cast<unsigned>(cur->occ[x - 2]) << 1 |
                                  static_cast<unsigned>(cur->occ[x - 3]) << 2 |
-                                 static_cast<unsigned>(up->occ[x - 1]) << 3 |
-                                 static_cast<unsigned>(up->occ[x]) << 4 |
-                                 static_cast<unsigned>(up->occ[x + 1]) << 5 |
-                                 static_cast<unsigned>(up->occ[x + 2]) << 6 |
-                                 static_cast<unsigned>(up2->occ[x]) << 7;
+                                 static_cast<unsigned>(up[0]->occ[x - 1]) << 3 |
+                                 static_cast<unsigned>(up[0]->occ[x]) << 4 |
+                                 static_cast<unsigned>(up[0]->occ[x + 1]) << 5 |
+                                 static_cast<unsigned>(up[0]->occ[x + 2]) << 6 |
+                                 static_cast<unsigned>(up[1]->occ[x]) << 7;
             const bool here = !Ops::kDecoding && next < cells.size() && cells[next].row == row &&
                               cells[next].col == col;
             if (!ops.bit(m.occupied[ctx], here ? 1 : 0)) continue;
@@ -193,19 +260,23 @@ void traverse(Ops ops,
                        cells[next + n].col == col)
                     ++n;
             }
-            const unsigned mctx =
-                static_cast<unsigned>(cur->multi[x - 1]) | static_cast<unsigned>(up->multi[x]) << 1;
+            const unsigned mctx = static_cast<unsigned>(cur->multi[x - 1]) |
+                                  static_cast<unsigned>(up[0]->multi[x]) << 1;
             if (ops.bit(m.multi[mctx], n > 1 ? 1 : 0))
                 n = 2 + ops.uint(m.extra_returns, static_cast<std::uint32_t>(n - 2));
             if (done + n > count)
                 throw std::runtime_error("more cells than the " + std::to_string(count) +
                                          " the header states");
-            const Prediction p = predict(*cur, *up, x, last_k);
-            std::int32_t k =
-                p.value + ops.sint(m.residual[p.cls], Ops::kDecoding ? 0 : cells[next].k - p.value);
+            const Prediction p = predict(*cur, up.data(), x, left_x, last_k, choice);
+            const std::int32_t residual = ops.sint(m.residual[static_cast<std::size_t>(p.cls)],
+                                                   Ops::kDecoding ? 0 : cells[next].k - p.value);
+            std::int32_t k = p.value + residual;
+            choice.update(p, k);
             cur->occ[x] = 1;
             cur->multi[x] = n > 1 ? 1 : 0;
             cur->k[x] = k;
+            cur->residual[x] = residual;
+            left_x = x;
             for (std::size_t i = 0; i < n; ++i) {
                 if (i > 0) {
                     const std::uint32_t step =
