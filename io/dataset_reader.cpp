@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include "io/hdf5_dataset.hpp"
@@ -23,45 +24,54 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string format_by_extension(const std::string& path) {
+std::optional<InputFormat> format_by_extension(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".pcd") return "pcd";
-    if (ext == ".ply") return "ply";
-    if (ext == ".xyz" || ext == ".txt" || ext == ".asc") return "xyz";
-    if (ext == ".bin") return "kitti";
-    if (ext == ".3d") return "3dtk";
-    if (ext == ".yaml" || ext == ".yml") return "manifest";
-    if (ext == ".h5" || ext == ".hdf5") return "h5";
-    return "";
+    if (ext == ".pcd") return InputFormat::kPcd;
+    if (ext == ".ply") return InputFormat::kPly;
+    if (ext == ".xyz" || ext == ".txt" || ext == ".asc") return InputFormat::kXyz;
+    if (ext == ".bin") return InputFormat::kKitti;
+    if (ext == ".3d") return InputFormat::k3dtk;
+    if (ext == ".yaml" || ext == ".yml") return InputFormat::kManifest;
+    if (ext == ".h5" || ext == ".hdf5") return InputFormat::kH5;
+    return std::nullopt;
 }
 
-bool is_scan_format(const std::string& f) {
-    return f == "pcd" || f == "ply" || f == "xyz" || f == "kitti" || f == "3dtk";
+bool is_scan_format(std::optional<InputFormat> f) {
+    return f == InputFormat::kPcd || f == InputFormat::kPly || f == InputFormat::kXyz ||
+           f == InputFormat::kKitti || f == InputFormat::k3dtk;
 }
 
-std::string resolve_format(const std::string& path, const std::string& configured) {
-    if (configured != "auto") return configured;
-    const std::string f = format_by_extension(path);
-    if (f.empty())
+InputFormat resolve_format(const std::string& path, InputFormat configured) {
+    if (configured != InputFormat::kAuto) return configured;
+    const std::optional<InputFormat> f = format_by_extension(path);
+    if (!f)
         throw std::runtime_error(
             path + ": unknown file type '" + fs::path(path).extension().string() +
             "'; expected .pcd .ply .xyz .txt .asc .bin .3d .yaml .yml .h5 .hdf5 or a folder, or "
             "set input.format");
-    return f;
+    return *f;
 }
 
-RawScan read_raw_scan(const std::string& path,
-                      const std::string& format,
-                      const InputConfig& config) {
-    if (format == "pcd") return read_pcd_raw(path, config);
-    if (format == "ply") return read_ply_raw(path, config);
-    if (format == "xyz") return read_xyz_raw(path, config);
-    if (format == "kitti") return read_kitti_bin_raw(path, config);
-    if (format == "3dtk") return read_scan3d_raw(path, config);
-    throw std::runtime_error(
-        path + ": expected a scan format (pcd, ply, xyz, kitti, 3dtk), found '" + format + "'");
+RawScan read_raw_scan(const std::string& path, InputFormat format, const InputConfig& config) {
+    switch (format) {
+        case InputFormat::kPcd:
+            return read_pcd_raw(path, config);
+        case InputFormat::kPly:
+            return read_ply_raw(path, config);
+        case InputFormat::kXyz:
+            return read_xyz_raw(path, config);
+        case InputFormat::kKitti:
+            return read_kitti_bin_raw(path, config);
+        case InputFormat::k3dtk:
+            return read_scan3d_raw(path, config);
+        default:
+            break;
+    }
+    throw std::runtime_error(path +
+                             ": expected a scan format (pcd, ply, xyz, kitti, 3dtk), found '" +
+                             std::string(enum_name(format)) + "'");
 }
 
 std::string folder_name(const std::string& path) {
@@ -108,13 +118,14 @@ Dataset read_dataset(const std::string& path, const InputConfig& config) {
     Dataset data;
     if (fs::is_directory(path, ec)) {
         data.name = folder_name(path);
-        std::vector<std::pair<std::string, std::string>> files;  // path, format
+        std::vector<std::pair<std::string, InputFormat>> files;
         for (const auto& entry : fs::directory_iterator(path)) {
             if (!entry.is_regular_file()) continue;
             const std::string file = entry.path().string();
-            const std::string f = format_by_extension(file);
-            if (!is_scan_format(f) || (config.format != "auto" && config.format != f)) continue;
-            files.emplace_back(file, f);
+            const std::optional<InputFormat> f = format_by_extension(file);
+            if (!is_scan_format(f) || (config.format != InputFormat::kAuto && config.format != *f))
+                continue;
+            files.emplace_back(file, *f);
         }
         if (files.empty())
             throw std::runtime_error(path +
@@ -124,9 +135,9 @@ Dataset read_dataset(const std::string& path, const InputConfig& config) {
         for (const auto& [file, f] : files)
             data.scans.push_back(finish_scan(read_raw_scan(file, f, config), config));
     } else {
-        const std::string format = resolve_format(path, config.format);
+        const InputFormat format = resolve_format(path, config.format);
         data.name = file_stem(path);
-        if (format == "manifest") {
+        if (format == InputFormat::kManifest) {
             const Manifest m = read_manifest(path, config);
             data.name = m.name;
             for (const ManifestScan& s : m.scans) {
@@ -135,7 +146,7 @@ Dataset read_dataset(const std::string& path, const InputConfig& config) {
                 if (s.T_world_file) raw.T_world_file = *s.T_world_file;
                 data.scans.push_back(finish_scan(std::move(raw), s.config));
             }
-        } else if (format == "h5") {
+        } else if (format == InputFormat::kH5) {
             data = refilter_h5(read_dataset_h5(path), config);
         } else {
             data.scans.push_back(finish_scan(read_raw_scan(path, format, config), config));

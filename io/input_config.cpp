@@ -12,8 +12,6 @@ void InputConfig::validate() const {
         throw std::invalid_argument("max_range_m must exceed min_range_m");
     if (alpha_h_deg < 0.0 || alpha_v_deg < 0.0)
         throw std::invalid_argument("alpha_h_deg and alpha_v_deg must be >= 0");
-    if (pose != "pose" && pose != "frames")
-        throw std::invalid_argument("pose must be 'pose' or 'frames', got '" + pose + "'");
 }
 
 }  // namespace recur3d::io

@@ -15,7 +15,9 @@
 namespace recur3d::io {
 namespace {
 
-const std::set<std::string> kScanFormats = {"auto", "pcd", "ply", "xyz", "kitti", "3dtk"};
+const std::set<InputFormat> kScanFormats = {InputFormat::kAuto,  InputFormat::kPcd,
+                                            InputFormat::kPly,   InputFormat::kXyz,
+                                            InputFormat::kKitti, InputFormat::k3dtk};
 
 // Reads the keys of a YAML map into InputConfig fields (the config's visit() order).
 class InputReader {
@@ -30,14 +32,22 @@ public:
         if (!child) return;
         if (!child.IsScalar())
             throw std::runtime_error(where_ + ": key '" + key + "': expected a single value");
-        try {
-            value = child.as<T>();
-        } catch (const YAML::Exception&) {
-            const char* type = std::is_same_v<T, bool>          ? "a boolean"
-                               : std::is_same_v<T, std::string> ? "a string"
-                                                                : "a number";
-            throw std::runtime_error(where_ + ": key '" + key + "': expected " + type +
-                                     ", found '" + child.Scalar() + "'");
+        if constexpr (NamedEnum<T>) {
+            const auto parsed = parse_enum<T>(child.Scalar());
+            if (!parsed)
+                throw std::runtime_error(where_ + ": key '" + key + "': expected " +
+                                         enum_choices<T>() + ", found '" + child.Scalar() + "'");
+            value = *parsed;
+        } else {
+            try {
+                value = child.as<T>();
+            } catch (const YAML::Exception&) {
+                const char* type = std::is_same_v<T, bool>          ? "a boolean"
+                                   : std::is_same_v<T, std::string> ? "a string"
+                                                                    : "a number";
+                throw std::runtime_error(where_ + ": key '" + key + "': expected " + type +
+                                         ", found '" + child.Scalar() + "'");
+            }
         }
     }
 
@@ -109,7 +119,7 @@ Manifest read_manifest(const std::string& path, const InputConfig& base) {
     m.name = root["name"] ? root["name"].as<std::string>() : file_stem(path);
 
     InputConfig common = base;
-    common.format = "auto";  // the caller's format named the manifest itself
+    common.format = InputFormat::kAuto;  // the caller's format named the manifest itself
     if (const YAML::Node input = root["input"]) {
         if (!input.IsMap()) throw std::runtime_error(path + ": key 'input': expected a map");
         InputReader reader(input, path + ": input");
@@ -150,7 +160,7 @@ Manifest read_manifest(const std::string& path, const InputConfig& base) {
             throw std::runtime_error(where +
                                      ": key 'format': expected auto, pcd, ply, xyz, kitti "
                                      "or 3dtk, found '" +
-                                     s.config.format + "'");
+                                     std::string(enum_name(s.config.format)) + "'");
         try {
             s.config.validate();
         } catch (const std::invalid_argument& e) {

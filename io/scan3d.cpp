@@ -145,7 +145,7 @@ RawScan read_scan3d_raw(const std::string& path, const InputConfig& config) {
     if (raw.points.empty())
         throw std::runtime_error(path + ": expected lines of 'x y z', found no points");
 
-    const bool frames = config.pose == "frames";
+    const bool frames = config.pose == PoseSource::kFrames;
     const std::string pose_path = sibling(path, frames ? ".frames" : ".pose");
     Eigen::Isometry3d T_lh = Eigen::Isometry3d::Identity();
     if (std::filesystem::exists(pose_path)) {

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "stages/enum_names.hpp"
+
 namespace recur3d::pipeline {
 namespace {
 
@@ -24,6 +26,7 @@ concept Validating = requires(const T& t) {
 
 template <class T>
 std::string type_name() {
+    if constexpr (NamedEnum<T>) return enum_choices<T>();
     if constexpr (std::is_same_v<T, bool>) return "a boolean";
     if constexpr (std::is_same_v<T, std::string>) return "a string";
     if constexpr (std::is_floating_point_v<T>) return "a number";
@@ -55,14 +58,24 @@ public:
                 throw std::runtime_error("config key '" + full + "' in " + origin_ + ": expected " +
                                          type_name<T>());
             const std::string text = child.Scalar();
-            try {
-                if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
-                    if (!text.empty() && text[0] == '-') throw YAML::Exception({}, "negative");
+            if constexpr (NamedEnum<T>) {
+                const auto parsed = parse_enum<T>(text);
+                if (!parsed)
+                    throw std::runtime_error("config key '" + full + "' in " + origin_ +
+                                             ": expected " + enum_choices<T>() + ", found '" +
+                                             text + "'");
+                value = *parsed;
+            } else {
+                try {
+                    if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
+                        if (!text.empty() && text[0] == '-') throw YAML::Exception({}, "negative");
+                    }
+                    value = child.as<T>();
+                } catch (const YAML::Exception&) {
+                    throw std::runtime_error("config key '" + full + "' in " + origin_ +
+                                             ": expected " + type_name<T>() + ", found '" + text +
+                                             "'");
                 }
-                value = child.as<T>();
-            } catch (const YAML::Exception&) {
-                throw std::runtime_error("config key '" + full + "' in " + origin_ + ": expected " +
-                                         type_name<T>() + ", found '" + text + "'");
             }
         }
     }
@@ -104,6 +117,9 @@ public:
             out_ << text;
         } else if constexpr (std::is_same_v<T, std::string>) {
             out_ << YAML::DoubleQuoted << value;
+        } else if constexpr (NamedEnum<T>) {
+            // Quoted like a string: enum options were strings before and keep their YAML text.
+            out_ << YAML::DoubleQuoted << std::string(enum_name(value));
         } else if constexpr (std::is_same_v<T, bool>) {
             out_ << (value ? "true" : "false");
         } else {
@@ -133,6 +149,8 @@ public:
             rows_.emplace_back(full, s.str());
         } else if constexpr (std::is_same_v<T, std::string>) {
             rows_.emplace_back(full, value);
+        } else if constexpr (NamedEnum<T>) {
+            rows_.emplace_back(full, std::string(enum_name(value)));
         } else if constexpr (std::is_same_v<T, bool>) {
             rows_.emplace_back(full, value ? "true" : "false");
         } else {

@@ -21,7 +21,8 @@ namespace recur3d::pipeline {
 ///
 /// A config struct takes part by having `template <class V> void visit(V& v)` that calls
 /// `v("key", member)` for each field; a member that itself has `visit` is a nested section.
-/// Fields may be bool, int, unsigned, std::size_t, std::uint64_t, double or std::string.
+/// Fields may be bool, int, unsigned, std::size_t, std::uint64_t, double, std::string or an
+/// enum with a names table (stages/enum_names.hpp), written and read by its names.
 /// A struct may also have `void validate() const` throwing std::invalid_argument.
 struct PipelineConfig {
     std::uint64_t seed = 1;               ///< seed of every random draw of the driver

@@ -44,7 +44,7 @@ void log_config(const PipelineConfig& config) {
     spdlog::info(
         "config: delta {} m, lambda {}, {} candidates ({} per round), criterion {}, seed {}",
         config.features.delta_m, config.likelihood.lambda, config.learning.max_candidates,
-        config.learning.candidates_per_round, config.likelihood.criterion, config.seed);
+        config.learning.candidates_per_round, enum_name(config.likelihood.criterion), config.seed);
     spdlog::debug("effective config:\n{}", to_yaml(config));
 }
 

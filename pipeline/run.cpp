@@ -33,7 +33,7 @@ RoundCallback progress_callback(const PipelineConfig& config,
     // Shared so that the std::function stays copyable; the Progress lives as long as the run.
     auto progress = std::make_shared<Progress>("learn", candidates, options.show_progress);
     auto user = options.on_round;
-    const bool mdl = config.likelihood.criterion == "mdl";
+    const bool mdl = config.likelihood.criterion == Criterion::kMdl;
     return [progress, user, mdl](const RoundRecord& r, const AlphabetLearner& learner) {
         char detail[160];
         std::snprintf(detail, sizeof detail, "|A| %zu  %s %.6g  lnL %.6g  |M| %zu", r.alphabet_size,

@@ -229,7 +229,7 @@ Eigen::Matrix3d feature_frame(const PointCloud& points,
     const bool near_vertical = std::abs(z.z()) >= cos_threshold;
     if (!near_vertical && project_unit(Eigen::Vector3d::UnitZ(), z, y)) {
         x = y.cross(z);
-    } else if (config.frame_fallback == "world_x") {
+    } else if (config.frame_fallback == FrameFallback::kWorldX) {
         x = reference_axis(z);
         y = z.cross(x);
     } else {
@@ -258,7 +258,7 @@ std::vector<float> height_patch(const PointCloud& points,
     const Eigen::Vector3d origin = T_world_feature.translation();
     const double cell_m = 2.0 * delta_m / static_cast<double>(P);
     const double cell_per_m = 1.0 / cell_m;
-    if (config.patch_sampling == "interpolated") {
+    if (config.patch_sampling == PatchSampling::kInterpolated) {
         interpolated_patch(points, Rt, origin, neighbours, delta_m, config, beam_spacing_m,
                            cos_incidence, h);
         std::vector<float> out(cells);

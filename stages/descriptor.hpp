@@ -8,27 +8,50 @@
 #include <string>
 #include <vector>
 
+#include "stages/enum_names.hpp"
 #include "stages/knn.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
+
+/// The upright frame of a feature whose normal is near vertical.
+enum class FrameFallback {
+    kDominant,  ///< 2-D PCA of the patch
+    kWorldX,    ///< world x projected onto the tangent plane
+};
+inline constexpr EnumName<FrameFallback> kFrameFallbackNames[] = {
+    {FrameFallback::kDominant, "dominant"}, {FrameFallback::kWorldX, "world_x"}};
+constexpr std::span<const EnumName<FrameFallback>> enum_names(FrameFallback) {
+    return kFrameFallbackNames;
+}
+
+/// How a descriptor cell gets its height.
+enum class PatchSampling {
+    kInterpolated,  ///< weighted mean of the front surface near the cell centre
+    kCellMax,       ///< largest height of the points inside the cell
+};
+inline constexpr EnumName<PatchSampling> kPatchSamplingNames[] = {
+    {PatchSampling::kInterpolated, "interpolated"}, {PatchSampling::kCellMax, "cell_max"}};
+constexpr std::span<const EnumName<PatchSampling>> enum_names(PatchSampling) {
+    return kPatchSamplingNames;
+}
 
 /// Normal, upright frame and height-patch descriptor of a feature (DESIGN.md stage 5).
 struct DescriptorConfig {
     int patch_size = 10;  ///< descriptor side P (P×P cells over [−δ, δ]²); 2..64
     /// Normals closer than this to vertical (up or down) use frame_fallback, degrees; 0..45.
     double vertical_threshold_deg = 10.0;
-    /// Frame for near-vertical normals: "dominant" (2-D PCA of the patch) or "world_x".
-    std::string frame_fallback = "dominant";
+    /// Frame for near-vertical normals: dominant (2-D PCA of the patch) or world_x.
+    FrameFallback frame_fallback = FrameFallback::kDominant;
     /// PCA points count as collinear when λ_mid < collinear_ratio · λ_max; 0..1.
     double collinear_ratio = 0.05;
     /// "cell_max": dilation passes that fill empty patch cells from their 8 neighbours; 0..P.
     /// ("interpolated" needs none: its splat radius follows the beam spacing.)
     int fill_passes = 2;
-    /// How a cell gets its height: "interpolated" (weighted mean of the front surface near the
-    /// cell centre, little affected by where the beams happen to hit) or "cell_max" (largest
+    /// How a cell gets its height: interpolated (weighted mean of the front surface near the
+    /// cell centre, little affected by where the beams happen to hit) or cell_max (largest
     /// height of the points inside the cell).
-    std::string patch_sampling = "cell_max";
+    PatchSampling patch_sampling = PatchSampling::kCellMax;
     /// "interpolated": points within this many cell widths of a cell centre contribute; 0.5..4.
     double splat_radius_cells = 1.5;
     /// "interpolated": points lower than the cell's highest nearby point by more than this
@@ -71,14 +94,10 @@ struct DescriptorConfig {
             throw std::invalid_argument("patch_size must be in 2..64");
         if (!(vertical_threshold_deg >= 0.0 && vertical_threshold_deg <= 45.0))
             throw std::invalid_argument("vertical_threshold_deg must be in [0, 45]");
-        if (frame_fallback != "dominant" && frame_fallback != "world_x")
-            throw std::invalid_argument("frame_fallback must be \"dominant\" or \"world_x\"");
         if (!(collinear_ratio >= 0.0 && collinear_ratio < 1.0))
             throw std::invalid_argument("collinear_ratio must be in [0, 1)");
         if (fill_passes < 0 || fill_passes > patch_size)
             throw std::invalid_argument("fill_passes must be in 0..patch_size");
-        if (patch_sampling != "interpolated" && patch_sampling != "cell_max")
-            throw std::invalid_argument("patch_sampling must be \"interpolated\" or \"cell_max\"");
         if (!(splat_radius_cells >= 0.5 && splat_radius_cells <= 4.0))
             throw std::invalid_argument("splat_radius_cells must be in [0.5, 4]");
         if (!(front_tolerance > 0.0)) throw std::invalid_argument("front_tolerance must be > 0");

@@ -35,14 +35,14 @@ double deterministic_sum(std::size_t n, F&& term) {
         [](double a, double b) { return a + b; }, tbb::simple_partitioner());
 }
 
-double scan_alpha(const Scan& scan, const std::string& mode) {
+double scan_alpha(const Scan& scan, SigmaAlpha mode) {
     const double h = scan.alpha_h_rad;
     const double v = scan.alpha_v_rad;
     if (h <= 0.0 && v <= 0.0) return 0.0;
     if (h <= 0.0) return v;  // one axis unknown: the known one is the only spacing we have
     if (v <= 0.0) return h;
-    if (mode == "finer") return std::min(h, v);
-    if (mode == "mean") return 0.5 * (h + v);
+    if (mode == SigmaAlpha::kFiner) return std::min(h, v);
+    if (mode == SigmaAlpha::kMean) return 0.5 * (h + v);
     return std::max(h, v);
 }
 
@@ -50,14 +50,10 @@ double scan_alpha(const Scan& scan, const std::string& mode) {
 
 void LikelihoodConfig::validate() const {
     if (!(lambda > 0.0 && std::isfinite(lambda))) throw std::invalid_argument("lambda must be > 0");
-    if (sigma_alpha != "coarser" && sigma_alpha != "finer" && sigma_alpha != "mean")
-        throw std::invalid_argument("sigma_alpha must be \"coarser\", \"finer\" or \"mean\"");
     if (!(window_sigmas >= 1.0 && window_sigmas <= 10.0))
         throw std::invalid_argument("window_sigmas must be in [1, 10]");
     if (!std::isfinite(floor_shift_nats))
         throw std::invalid_argument("floor_shift_nats must be finite");
-    if (criterion != "bic" && criterion != "mdl")
-        throw std::invalid_argument("criterion must be \"bic\" or \"mdl\"");
 }
 
 std::vector<double> compute_sigmas(const Dataset& data, const LikelihoodConfig& config) {
@@ -382,8 +378,9 @@ double log_likelihood_from_weights(std::span<const std::int64_t> weights,
 std::size_t parameter_count(std::size_t word_points,
                             std::size_t instances,
                             const LikelihoodConfig& config) {
-    std::size_t k = 3 * word_points;                    // Eq. (5)
-    if (config.criterion == "mdl") k += 7 * instances;  // word id + 6DOF pose per instance
+    std::size_t k = 3 * word_points;  // Eq. (5)
+    if (config.criterion == Criterion::kMdl)
+        k += 7 * instances;  // word id + 6DOF pose per instance
     return k;
 }
 

@@ -10,22 +10,35 @@
 #include <utility>
 #include <vector>
 
+#include "stages/enum_names.hpp"
 #include "stages/knn.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
 
+/// Which of a scan's two angular resolutions (α_h, α_v) Eq. (13) uses.
+enum class SigmaAlpha { kCoarser, kFiner, kMean };
+inline constexpr EnumName<SigmaAlpha> kSigmaAlphaNames[] = {
+    {SigmaAlpha::kCoarser, "coarser"}, {SigmaAlpha::kFiner, "finer"}, {SigmaAlpha::kMean, "mean"}};
+constexpr std::span<const EnumName<SigmaAlpha>> enum_names(SigmaAlpha) { return kSigmaAlphaNames; }
+
+/// The model-selection criterion: what the parameter count k counts.
+enum class Criterion { kBic, kMdl };
+inline constexpr EnumName<Criterion> kCriterionNames[] = {{Criterion::kBic, "bic"},
+                                                          {Criterion::kMdl, "mdl"}};
+constexpr std::span<const EnumName<Criterion>> enum_names(Criterion) { return kCriterionNames; }
+
 /// Likelihood of the data given R̂ and the model-selection criterion (Eqs. 4–13).
 struct LikelihoodConfig {
     double lambda = 1.0;  ///< σ factor in σ_i = λ·range·tan(α/2), Eq. (13); > 0
-    std::string sigma_alpha =
-        "coarser";  ///< α used in Eq. (13): coarser | finer | mean of (α_h, α_v)
+    /// α used in Eq. (13): coarser | finer | mean of (α_h, α_v).
+    SigmaAlpha sigma_alpha = SigmaAlpha::kCoarser;
     double window_sigmas =
         3.0;  ///< R̂ points farther than this many σ_i are ignored, Eq. (10); 1..10
     /// Floor of P(d_i|R̂) = g(window·σ_i; σ_i)/N · exp(floor_shift_nats); any finite value.
     double floor_shift_nats = 0.0;
-    /// "bic": k = 3·Σ|s_w| (Eq. 5, the paper); "mdl": k also counts 7 parameters per instance.
-    std::string criterion = "bic";
+    /// bic: k = 3·Σ|s_w| (Eq. 5, the paper); mdl: k also counts 7 parameters per instance.
+    Criterion criterion = Criterion::kBic;
 
     template <class V>
     void visit(V& v) {

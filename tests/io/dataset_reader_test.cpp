@@ -65,7 +65,7 @@ TEST(DatasetReader, FolderInNameOrderAllFormats) {
     EXPECT_EQ(d.total_points(), 4 * pts.size());
     // format restricts a folder to that format's files.
     InputConfig c;
-    c.format = "xyz";
+    c.format = InputFormat::kXyz;
     EXPECT_EQ(read_dataset(dir.string(), c).scans.size(), 1u);
     fs::remove_all(dir);
 }

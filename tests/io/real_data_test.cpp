@@ -94,7 +94,7 @@ TEST(RealData, Scan3dCountsAlphaAndOverlap) {
     EXPECT_GT(unposed, 1.5 * posed);
     EXPECT_GT(wrong_way, 2.5 * posed);
     // slam6d's registered .frames poses overlap at least as well.
-    c.pose = "frames";
+    c.pose = PoseSource::kFrames;
     const Dataset f = read_dataset(dir, c);
     const double registered = median_nn_distance(f.scans[1], f.scans[0]);
     std::printf("with .frames poses: %.4f\n", registered);

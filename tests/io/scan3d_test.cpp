@@ -55,7 +55,7 @@ TEST(Scan3d, FramesLastLineColumnMajor) {
                 "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 2\n"
                 "0 0 -1 0 0 1 0 0 1 0 0 0 10 20 30 1 2\n");
     InputConfig c = keep_all(0.5);
-    c.pose = "frames";
+    c.pose = PoseSource::kFrames;
     expect_hand_worked(read_scan3d((dir / "scan001.3d").string(), c));
     fs::remove_all(dir);
 }

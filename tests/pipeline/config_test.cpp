@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,9 +68,59 @@ TEST(Config, YamlRoundTrip) {
     PipelineConfig c;
     c.seed = 42;
     c.input.min_range_m = 0.5;
-    c.input.format = "pcd";
+    c.input.format = io::InputFormat::kPcd;
     const PipelineConfig back = parse_config(to_yaml(c), "round trip");
     EXPECT_EQ(flatten(back), flatten(c));
+}
+
+// Enum-like options are parsed once, at config time, and written back as the same strings.
+TEST(Config, EnumOptionsParseByNameAndWriteTheSameText) {
+    const PipelineConfig c = parse_config(
+        "input:\n  format: kitti\n  pose: frames\nfeatures:\n  descriptor:\n    "
+        "frame_fallback: world_x\n    patch_sampling: interpolated\nlikelihood:\n  "
+        "sigma_alpha: mean\n  criterion: mdl\n",
+        "exp.yaml");
+    EXPECT_EQ(c.input.format, io::InputFormat::kKitti);
+    EXPECT_EQ(c.input.pose, io::PoseSource::kFrames);
+    EXPECT_EQ(c.features.descriptor.frame_fallback, FrameFallback::kWorldX);
+    EXPECT_EQ(c.features.descriptor.patch_sampling, PatchSampling::kInterpolated);
+    EXPECT_EQ(c.likelihood.sigma_alpha, SigmaAlpha::kMean);
+    EXPECT_EQ(c.likelihood.criterion, Criterion::kMdl);
+    const std::string yaml = to_yaml(c);
+    for (const char* line :
+         {"  format: \"kitti\"\n", "  pose: \"frames\"\n", "    frame_fallback: \"world_x\"\n",
+          "    patch_sampling: \"interpolated\"\n", "  sigma_alpha: \"mean\"\n",
+          "  criterion: \"mdl\"\n"})
+        EXPECT_NE(yaml.find(line), std::string::npos) << line;
+    const auto flat = flatten(c);
+    EXPECT_NE(std::find(flat.begin(), flat.end(),
+                        std::pair<std::string, std::string>("likelihood.criterion", "mdl")),
+              flat.end());
+}
+
+TEST(Config, UnknownEnumNameListsTheValidOnesWithKeyAndFile) {
+    auto error = [](const std::string& yaml) {
+        try {
+            parse_config(yaml, "exp.yaml");
+        } catch (const std::runtime_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no exception");
+    };
+    EXPECT_EQ(error("likelihood:\n  criterion: aic\n"),
+              "config key 'likelihood.criterion' in exp.yaml: expected bic or mdl, found 'aic'");
+    EXPECT_EQ(error("likelihood:\n  sigma_alpha: widest\n"),
+              "config key 'likelihood.sigma_alpha' in exp.yaml: expected coarser, finer or mean, "
+              "found 'widest'");
+    EXPECT_EQ(error("input:\n  format: las\n"),
+              "config key 'input.format' in exp.yaml: expected auto, pcd, ply, xyz, kitti, 3dtk, "
+              "h5 or manifest, found 'las'");
+    // Names are exact: no case folding.
+    EXPECT_EQ(error("input:\n  pose: Frames\n"),
+              "config key 'input.pose' in exp.yaml: expected pose or frames, found 'Frames'");
+    PipelineConfig c;
+    EXPECT_THROW(apply_override(c, "features.descriptor.patch_sampling=nearest"),
+                 std::runtime_error);
 }
 
 TEST(Config, OverridesOnlyGivenKeys) {

@@ -126,7 +126,7 @@ TEST(Descriptor, VerticalNormalFramesAreFiniteAndTurnWithThePatch) {
     EXPECT_NEAR((b.T_world_feature.linear().col(1) - turned).norm(), 0.0, 1e-3);
     EXPECT_LT(descriptor_distance(a.descriptor, b.descriptor), 1e-3F);
     // "world_x": x is world x whatever the patch.
-    cfg.frame_fallback = "world_x";
+    cfg.frame_fallback = FrameFallback::kWorldX;
     const Feature c = feature_of(patch(1.1), 0.1, cfg);
     EXPECT_NEAR((c.T_world_feature.linear().col(0) - Eigen::Vector3d(1, 0, 0)).norm(), 0.0, 1e-9);
 }

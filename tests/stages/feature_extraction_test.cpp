@@ -196,7 +196,7 @@ TEST(FeatureExtraction, RecurrentObjectMatchesAtCorrespondingPlace) {
     cfg.interest.smooth_radius_factor = 0.25;
     cfg.descriptor.normal_radius_factor = 1.0;
     cfg.descriptor.weighted_normals = true;
-    cfg.descriptor.patch_sampling = "interpolated";
+    cfg.descriptor.patch_sampling = PatchSampling::kInterpolated;
     cfg.descriptor.patch_radius_factor = std::sqrt(2.0);
     const ScanFeatures f = extract_scan_features(scan, 0, cfg);
 

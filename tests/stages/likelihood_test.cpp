@@ -26,9 +26,9 @@ TEST(Likelihood, SigmaFollowsEq13AndAlphaChoice) {
     auto s = compute_sigmas(d, c);
     EXPECT_NEAR(s[0], 2 * std::tan(0.015), 1e-12);
     EXPECT_NEAR(s[1], 4 * std::tan(0.015), 1e-12);
-    c.sigma_alpha = "finer";
+    c.sigma_alpha = SigmaAlpha::kFiner;
     EXPECT_NEAR(compute_sigmas(d, c)[0], 2 * std::tan(0.005), 1e-12);
-    c.sigma_alpha = "mean";
+    c.sigma_alpha = SigmaAlpha::kMean;
     c.lambda = 2.0;
     EXPECT_NEAR(compute_sigmas(d, c)[0], 2 * 2 * std::tan(0.01), 1e-12);
     d.scans[0].alpha_h_rad = d.scans[0].alpha_v_rad = 0.0;
@@ -55,7 +55,7 @@ TEST(Likelihood, HandComputedBic) {
     EXPECT_EQ(t.k, 12u);
     EXPECT_NEAR(brute_force_log_likelihood(d.scans[0].points, sig, rhat, c), ll,
                 1e-12 * std::abs(ll));
-    c.criterion = "mdl";
+    c.criterion = Criterion::kMdl;
     EXPECT_EQ(evaluate_bic(d.scans[0].points, sig, rhat, 4, 1, c).k, 19u);
     // A shifted floor moves only the floored point's term.
     c.floor_shift_nats = -2.0;
@@ -184,16 +184,15 @@ TEST(Likelihood, RigidMotionInvariance) {
     EXPECT_NEAR(after, before, 1e-6 * std::abs(before));
 }
 
+// Unknown criterion or sigma_alpha names are refused when the config is parsed
+// (tests/pipeline/config_test.cpp); validate() checks the numbers.
 TEST(Likelihood, ConfigValidation) {
     LikelihoodConfig c;
     EXPECT_NO_THROW(c.validate());
-    c.criterion = "aic";
-    EXPECT_THROW(c.validate(), std::invalid_argument);
-    c = {};
     c.lambda = 0;
     EXPECT_THROW(c.validate(), std::invalid_argument);
     c = {};
-    c.sigma_alpha = "widest";
+    c.window_sigmas = 0.5;
     EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
