@@ -70,3 +70,16 @@ simulator:
   alpha_v_deg: 0.5
   fov_h_deg: 0.0
   fov_v_deg: 0.0
+# How a run goes and how its pictures look: neither changes a number of the model, so a run
+# resumed or reused with other values here is the same run.
+run:
+  scans_in_flight: 4
+  checkpoint_every: 25
+render:
+  point_radius_px: 1.6
+  point_radius_m: 0.0
+  min_radius_px: 0.5
+  max_radius_px: 6.0
+  background: 250
+  depth_fade: 0.35
+  edge_shading: 1.0

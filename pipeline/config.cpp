@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <type_traits>
 
 #include "stages/enum_names.hpp"
@@ -260,6 +261,39 @@ std::string to_yaml(const PipelineConfig& config) {
     copy.visit(writer);
     out << YAML::EndMap;
     return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+// The top-level sections that change no number of a run (result_yaml).
+bool is_execution_section(std::string_view key) { return key == "run" || key == "render"; }
+
+// Passes every key but the execution sections on to a YamlWriter.
+class ResultWriter {
+public:
+    explicit ResultWriter(YamlWriter& writer) : writer_(writer) {}
+    template <class T>
+    void operator()(const char* key, T& value) {
+        if (!is_execution_section(key)) writer_(key, value);
+    }
+
+private:
+    YamlWriter& writer_;
+};
+}  // namespace
+
+std::string result_yaml(const PipelineConfig& config) {
+    PipelineConfig copy = config;
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    YamlWriter writer(out);
+    ResultWriter result(writer);
+    copy.visit(result);
+    out << YAML::EndMap;
+    return std::string(out.c_str()) + "\n";
+}
+
+bool same_result_settings(const PipelineConfig& a, const PipelineConfig& b) {
+    return result_yaml(a) == result_yaml(b);
 }
 
 std::vector<std::pair<std::string, std::string>> flatten(const PipelineConfig& config) {

@@ -2,11 +2,14 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "io/input_config.hpp"
+#include "render/render.hpp"
 #include "sim/simulator.hpp"
 #include "stages/alphabet_learning.hpp"
 #include "stages/feature_extraction.hpp"
@@ -15,6 +18,26 @@
 #include "stages/pose_refinement.hpp"
 
 namespace recur3d::pipeline {
+
+/// How the drivers run. Nothing here changes a model: a run resumed or reused with other values
+/// gives the same numbers (see result_yaml).
+struct RunConfig {
+    /// Flow graph: scans between reading and the sequencer at once (the limiter_node), which
+    /// bounds the memory of range images and neighbourhoods; >= 1.
+    std::size_t scans_in_flight = 4;
+    /// Learning rounds between checkpoints; 0 = only on SIGINT/SIGTERM. `learn
+    /// --checkpoint-every` overrides it.
+    std::size_t checkpoint_every = 25;
+
+    template <class V>
+    void visit(V& v) {
+        v("scans_in_flight", scans_in_flight);
+        v("checkpoint_every", checkpoint_every);
+    }
+    void validate() const {
+        if (scans_in_flight < 1) throw std::invalid_argument("scans_in_flight must be >= 1");
+    }
+};
 
 /// Every parameter of a run. Each member is one stage's config; the YAML sections mirror the
 /// members one to one (configs/default.yaml lists every key with its default).
@@ -37,6 +60,8 @@ struct PipelineConfig {
     ReductionConfig reduction;            ///< instance reduction (sec. III-D)
     MetricsConfig metrics;                ///< evaluation
     SimulatorConfig simulator;            ///< `simulate` and `demo`: sensor noise, range, α, FOV
+    RunConfig run;                        ///< scans in flight, checkpoint interval
+    RenderConfig render;                  ///< point size and shading of the pictures
 
     template <class V>
     void visit(V& v) {
@@ -52,6 +77,8 @@ struct PipelineConfig {
         v("reduction", reduction);
         v("metrics", metrics);
         v("simulator", simulator);
+        v("run", run);
+        v("render", render);
     }
 };
 
@@ -73,6 +100,15 @@ void validate(const PipelineConfig& config, const std::string& origin);
 
 /// The full config as YAML, every key present; parse_config(to_yaml(c)) == c.
 std::string to_yaml(const PipelineConfig& config);
+
+/// The YAML of the sections that decide a run's numbers: every section but `run` and `render`
+/// (the text to_yaml wrote before those two existed). Checkpoints, finished runs and cached
+/// simulated data sets are matched on it, so changing how a run goes or how its pictures look
+/// neither refuses a resume nor reruns a finished experiment.
+std::string result_yaml(const PipelineConfig& config);
+
+/// Whether two configs give the same numbers: result_yaml(a) == result_yaml(b).
+bool same_result_settings(const PipelineConfig& a, const PipelineConfig& b);
 
 /// Flat `section.key` → value text, in declaration order (for report headers and sweeps).
 std::vector<std::pair<std::string, std::string>> flatten(const PipelineConfig& config);

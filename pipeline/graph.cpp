@@ -5,7 +5,7 @@
 //
 //   scans → limiter → features (per scan, unlimited) → sequencer → collect ─┐
 //        ↑______________ decrement ___________________________________/ │
-//   setup → sampler ⇄ (evaluate → accept) ; sampler → refine → reduce → finish → write
+//   setup → sampler ⇄ (evaluate → accept) ; sampler → refine → reduce → finish
 #include <tbb/flow_graph.h>
 
 #include <chrono>
@@ -23,9 +23,6 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
-
-/// Scans in flight at once: bounds the memory of range images and neighbourhoods.
-constexpr std::size_t kScansInFlight = 4;
 
 struct ScanMsg {
     std::size_t index = 0;
@@ -64,7 +61,8 @@ public:
             }
             return ScanMsg{next_scan++};
         });
-        flow::limiter_node<ScanMsg> limiter(g, kScansInFlight);
+        // Scans in flight at once (run.scans_in_flight) bound the memory of range images.
+        flow::limiter_node<ScanMsg> limiter(g, config_.run.scans_in_flight);
         flow::function_node<ScanMsg, FeaturesMsg> features(
             g, flow::unlimited, [&](const ScanMsg& m) {
                 return FeaturesMsg{m.index,
@@ -116,14 +114,11 @@ public:
             detail::reduce(*learner_, config_, options_, result_);
             return d;
         });
-        flow::function_node<DoneMsg, DoneMsg> finish(g, flow::serial, [&](const DoneMsg& d) {
+        flow::function_node<DoneMsg> finish(g, flow::serial, [&](const DoneMsg&) {
             detail::finish(*learner_, data_, config_, options_,
                            session_ ? session_->take_history() : std::vector<RoundRecord>{},
                            result_);
-            return d;
         });
-        flow::function_node<DoneMsg> write(
-            g, flow::serial, [&](const DoneMsg&) { detail::write(options_, result_); });
 
         // Connect nodes
         flow::make_edge(scans, limiter);
@@ -139,7 +134,6 @@ public:
         flow::make_edge(flow::output_port<1>(sampler), refine);
         flow::make_edge(refine, reduce);
         flow::make_edge(reduce, finish);
-        flow::make_edge(finish, write);
 
         if (data_.scans.empty()) throw std::invalid_argument("the data set has no scans");
         scans.activate();

@@ -5,9 +5,9 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <cstdio>
 
 #include "pipeline/random.hpp"
-#include "pipeline/run.hpp"
 
 namespace recur3d::pipeline {
 
@@ -26,7 +26,15 @@ void check_checkpoint_matches(const io::Checkpoint& c,
                               const std::string& checkpoint_path,
                               const PipelineConfig& config,
                               const Dataset& data) {
-    if (c.config_yaml != to_yaml(config))
+    // Compared on the settings that decide the numbers: a resumed run may change run.* (the
+    // checkpoint interval, say) or render.*, never anything that would change the model.
+    bool same = false;
+    try {
+        same = same_result_settings(parse_config(c.config_yaml, checkpoint_path), config);
+    } catch (const std::runtime_error&) {
+        same = false;  // a key that no longer exists: not the same settings
+    }
+    if (!same)
         throw std::runtime_error(checkpoint_path +
                                  ": checkpoint was written with another config; refusing to "
                                  "resume (remove it to start afresh)");
@@ -71,11 +79,10 @@ LearningSession::LearningSession(AlphabetLearner& learner,
       input_hash_(io::dataset_hash(data)),
       seed_(config.seed),
       sequence_(candidate_sequence(config, learner.features())),
+      progress_(std::make_unique<Progress>("learn", sequence_.size(), show_progress)),
+      mdl_(config.likelihood.criterion == Criterion::kMdl),
+      on_round_(std::move(on_round)),
       checkpoints_(checkpoints) {
-    RunOptions progress_options;
-    progress_options.show_progress = show_progress;
-    progress_options.on_round = std::move(on_round);
-    on_round_ = detail::progress_callback(config, progress_options, sequence_.size());
     if (checkpoints.resume != nullptr) {
         // Replaying the accepted words rebuilds the learner's state exactly (the learner is
         // deterministic); the draws continue where the checkpoint stopped.
@@ -94,6 +101,7 @@ LearningSession::LearningSession(AlphabetLearner& learner,
 
 void LearningSession::complete(std::span<const BicTerms> terms) {
     keep(loop_->complete_round(learner_, terms));
+    if (loop_->finished()) progress_->finish();
     const std::size_t round = history_.back().round;
     if (!checkpoints_.path.empty() && checkpoints_.every_rounds > 0 &&
         round % checkpoints_.every_rounds == 0 && !loop_->finished())
@@ -105,13 +113,25 @@ void LearningSession::complete(std::span<const BicTerms> terms) {
         write_checkpoint();
         throw Interrupted("interrupted by signal " + std::to_string(sig) + " at round " +
                           std::to_string(round) + "; checkpoint written to " + checkpoints_.path +
-                          ", continue with --resume");
+                          ", " + checkpoints_.resume_hint);
     }
+}
+
+std::vector<RoundRecord> LearningSession::take_history() {
+    progress_->finish();
+    return std::move(history_);
 }
 
 void LearningSession::keep(const RoundRecord& r) {
     history_.push_back(r);
-    on_round_(r, learner_);
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "|A| %zu  %s %.6g  lnL %.6g  |M| %zu", r.alphabet_size,
+                  mdl_ ? "MDL" : "BIC", r.bic, r.log_likelihood, r.instances);
+    progress_->update(r.candidates_done, detail);
+    if (r.accepted_feature >= 0)
+        spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round, r.accepted_feature,
+                      detail, r.alphabet_size);
+    if (on_round_) on_round_(r, learner_);
 }
 
 void LearningSession::write_checkpoint() const {

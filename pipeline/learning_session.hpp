@@ -11,6 +11,7 @@
 
 #include "io/model_file.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/progress.hpp"
 #include "stages/alphabet_learning.hpp"
 #include "stages/learning_loop.hpp"
 
@@ -33,6 +34,7 @@ struct CheckpointOptions {
     std::string path;                        ///< checkpoint file; "" = no checkpoints
     std::size_t every_rounds = 0;            ///< write every this many rounds; 0 = only on a signal
     const io::Checkpoint* resume = nullptr;  ///< continue from this state
+    std::string resume_hint = "continue with --resume";  ///< how to continue, for the message
 };
 
 /// The learning rounds of one run, shared by the serial driver and the flow graph: draws the
@@ -53,8 +55,9 @@ public:
     std::span<const std::uint32_t> next_batch() const { return loop_->next_batch(); }
     /// Accepts or rejects (LearningLoop::complete_round), records, checkpoints.
     void complete(std::span<const BicTerms> terms);
-    /// The records so far (round 0 first).
-    std::vector<RoundRecord> take_history() { return std::move(history_); }
+    /// The records (round 0 first), once learning has finished. "learn done" is logged when
+    /// the last round completes (or here if there was none): never for an interrupted run.
+    std::vector<RoundRecord> take_history();
 
 private:
     void keep(const RoundRecord& r);
@@ -67,6 +70,8 @@ private:
     std::uint64_t seed_;
     std::vector<std::uint32_t> sequence_;
     std::unique_ptr<LearningLoop> loop_;
+    std::unique_ptr<Progress> progress_;
+    bool mdl_;
     RoundCallback on_round_;
     CheckpointOptions checkpoints_;
     std::vector<RoundRecord> history_;

@@ -12,7 +12,7 @@
 #include "io/ply.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
-#include "pipeline/run.hpp"
+#include "pipeline/experiment.hpp"
 #include "stages/data_cloud.hpp"
 
 namespace recur3d::pipeline {
@@ -30,22 +30,16 @@ struct ModelCommandOptions {
     bool serial = false;
     bool json = false;
     std::string checkpoint;  // "" = OUT.ckpt
-    std::size_t checkpoint_every = 25;
+    std::size_t checkpoint_every = RunConfig{}.checkpoint_every;
+    bool checkpoint_every_given = false;
     bool resume = false;
+    std::size_t interrupt_after_round = 0;
 };
 
 Dataset load_input(const std::string& path, const PipelineConfig& config) {
     Dataset data = io::read_dataset(path, config.input);
     spdlog::info("read {}: {} scans, {} points", path, data.scans.size(), data.total_points());
     return data;
-}
-
-void log_config(const PipelineConfig& config) {
-    spdlog::info(
-        "config: delta {} m, lambda {}, {} candidates ({} per round), criterion {}, seed {}",
-        config.features.delta_m, config.likelihood.lambda, config.learning.max_candidates,
-        config.learning.candidates_per_round, enum_name(config.likelihood.criterion), config.seed);
-    spdlog::debug("effective config:\n{}", to_yaml(config));
 }
 
 void write_coloured_ply(const std::string& path,
@@ -58,60 +52,31 @@ void write_coloured_ply(const std::string& path,
     spdlog::info("wrote {} ({} points)", path, coloured.points.size());
 }
 
+// `learn` and `encode`: the config from the command line, then run_experiment.
 int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& global, bool encode) {
-    PipelineConfig config = o.config.resolve();
-    if (o.seed_given) config.seed = o.seed;
-    std::unique_ptr<Alphabet> alphabet;
+    Experiment e;
+    e.config = o.config.resolve();
+    if (o.seed_given) e.config.seed = o.seed;
+    if (o.checkpoint_every_given) e.config.run.checkpoint_every = o.checkpoint_every;
     if (encode) {
         // The alphabet's words were cut with its own δ and descriptor; features of the new data
-        // must be made the same way, so the feature section comes from the alphabet's file.
-        const io::ModelFile source = io::read_model_file(o.alphabet);
-        const PipelineConfig source_config = model_config(source, o.alphabet);
-        if (o.config.config_paths.empty() && o.config.overrides.empty()) config = source_config;
-        config.features = source_config.features;
-        alphabet = std::make_unique<Alphabet>(source.alphabet);
-        spdlog::info("alphabet {}: {} words, delta {} m", o.alphabet, alphabet->words.size(),
-                     alphabet->delta_m);
+        // must be made the same way (run_experiment takes the feature section from the
+        // alphabet's file), and without --config/--set the whole config is the alphabet's.
+        if (o.config.config_paths.empty() && o.config.overrides.empty())
+            e.config = model_config(io::read_model_file(o.alphabet), o.alphabet);
+        e.alphabet_model = o.alphabet;
     }
-    log_config(config);
-    const Dataset data = load_input(o.input, config);
-    RunOptions options;
-    options.input_path = o.input;
-    options.show_progress = !global.quiet;
-    options.fixed_alphabet = alphabet.get();
-    options.output_path = o.out;
-    std::unique_ptr<io::Checkpoint> resume;
-    if (!encode) {
-        options.checkpoints.path = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
-        options.checkpoints.every_rounds = o.checkpoint_every;
-        if (o.resume) {
-            if (!std::filesystem::exists(options.checkpoints.path))
-                throw std::runtime_error("--resume: no checkpoint at " + options.checkpoints.path);
-            resume =
-                std::make_unique<io::Checkpoint>(io::read_checkpoint(options.checkpoints.path));
-            check_checkpoint_matches(*resume, options.checkpoints.path, config, data);
-            options.checkpoints.resume = resume.get();
-        } else if (std::filesystem::exists(options.checkpoints.path)) {
-            throw UsageError(options.checkpoints.path +
-                             " exists: an earlier run was interrupted. Continue it with --resume, "
-                             "or remove the file to start afresh");
-        }
-        install_interrupt_handlers();
-    }
-    const RunResult result =
-        o.serial ? run_serial(data, config, options) : run_graph(data, config, options);
-    // The model file is complete (written via .tmp and renamed): the checkpoint has served.
-    if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
-    const Metrics& m = result.file.metrics;
-    spdlog::info("features: {} ({} interest, {} uniform)", result.feature_count,
-                 result.features.interest, result.features.uniform);
-    spdlog::info(
-        "|A| {}, |M| {}, compression {:.1f} %, inliers {:.1f} % / outliers {:.1f} % at "
-        "2 sigma ({:.1f} % / {:.1f} % at sigma)",
-        m.alphabet_size, m.instances, 100.0 * m.compression_rate, 100.0 * m.at_2sigma.inlier_rate,
-        100.0 * m.at_2sigma.outlier_rate, 100.0 * m.at_sigma.inlier_rate,
-        100.0 * m.at_sigma.outlier_rate);
-    if (!o.ply.empty()) write_coloured_ply(o.ply, result.file, result.reconstruction, nullptr);
+    e.name = std::filesystem::path(o.out).filename().string();
+    e.input.source = o.input;
+    e.files.model = o.out;
+    e.files.checkpoint = o.checkpoint;
+    e.files.ply = o.ply;
+    e.ply_uncovered = false;  // the reconstruction alone (reconstruct --input adds the rest)
+    e.resume = o.resume ? ResumePolicy::kRequire : ResumePolicy::kRefuse;
+    e.serial = o.serial;
+    e.show_progress = !global.quiet;
+    e.interrupt_after_round = o.interrupt_after_round;
+    run_experiment(e, {});
     return 0;
 }
 
@@ -163,9 +128,19 @@ void register_model_commands(CLI::App& app, const GlobalOptions& global, Action&
     learn->add_option("--ply", o->ply, "also write the coloured reconstruction as PLY");
     learn->add_flag("--serial", o->serial, "run the serial driver instead of the flow graph");
     learn->add_option("--checkpoint", o->checkpoint, "checkpoint file (default OUT.ckpt)");
-    learn->add_option("--checkpoint-every", o->checkpoint_every,
-                      "write the checkpoint every N rounds (0 = only on SIGINT/SIGTERM)");
+    learn
+        ->add_option("--checkpoint-every", o->checkpoint_every,
+                     "write the checkpoint every N rounds (0 = only on SIGINT/SIGTERM; overrides "
+                     "run.checkpoint_every)")
+        ->each([o](const std::string&) { o->checkpoint_every_given = true; });
     learn->add_flag("--resume", o->resume, "continue an interrupted run from its checkpoint");
+    // For tests (not in --help): stop as if SIGINT arrived right after learning round N, so
+    // an interrupted run can be checked without racing a timer.
+    learn
+        ->add_option("--interrupt-after-round", o->interrupt_after_round,
+                     "raise SIGINT after learning round N")
+        ->check(CLI::PositiveNumber)
+        ->group("");
     o->config.add_to(*learn);
     learn->callback([o, &global, &action] {
         action = [o, &global] { return run_learn_or_encode(*o, global, false); };

@@ -18,7 +18,9 @@ Progress::Progress(std::string label, std::size_t total, bool enabled)
       start_(std::chrono::steady_clock::now()),
       last_print_(start_) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    if (!finished_ && enabled_ && tty_) std::fprintf(stderr, "\r\033[K");
+}
 
 std::string Progress::format_duration(double seconds) {
     if (!std::isfinite(seconds) || seconds < 0.0) return "?";

@@ -11,7 +11,8 @@ namespace recur3d::pipeline {
 /// A done/total progress line with rate and ETA for long work.
 /// On a terminal it redraws one line on stderr (at most 5 times a second); otherwise (a log
 /// file, a cluster job) it logs an info line every 30 s, so overnight logs show the pace.
-/// Disabled (e.g. --quiet), it prints nothing; finish() still logs one info line.
+/// Disabled (e.g. --quiet), it prints nothing; finish() still logs one info line. Destroyed
+/// without finish() (the work stopped early, e.g. on a signal), it only clears its line.
 class Progress {
 public:
     Progress(std::string label, std::size_t total, bool enabled);

@@ -35,6 +35,9 @@ struct RenderCommandOptions {
     int height = 960;
     double point_size_px = RenderConfig{}.point_radius_px;
     double point_size_m = 0.0;
+    bool point_size_px_given = false;
+    bool point_size_m_given = false;
+    ConfigOptions config;  // its render section; --point-size and --point-size-m override it
     std::vector<double> z_range;
     std::size_t count = 16;
     int tile_px = 240;
@@ -46,8 +49,9 @@ int run_render(const RenderCommandOptions& o) {
         p.view = parse_camera_view(o.view);
         p.width = o.width;
         p.height = o.height;
-        p.render.point_radius_px = o.point_size_px;
-        p.render.point_radius_m = o.point_size_m;
+        p.render = o.config.resolve().render;
+        if (o.point_size_px_given) p.render.point_radius_px = o.point_size_px;
+        if (o.point_size_m_given) p.render.point_radius_m = o.point_size_m;
         p.render.validate();
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
@@ -185,17 +189,22 @@ void register_render_commands(CLI::App& app, const GlobalOptions& /*global*/, Ac
     render->add_option("--height", o->height, "image height, pixels")->check(CLI::Range(1, 16384));
     render
         ->add_option("--point-size", o->point_size_px,
-                     "disc radius in pixels at the scene centre's depth (shrinks with depth)")
-        ->check(CLI::PositiveNumber);
+                     "disc radius in pixels at the scene centre's depth (shrinks with depth; "
+                     "overrides render.point_radius_px)")
+        ->check(CLI::PositiveNumber)
+        ->each([o](const std::string&) { o->point_size_px_given = true; });
     render
         ->add_option("--point-size-m", o->point_size_m,
-                     "disc radius in metres instead (projected; overrides --point-size)")
-        ->check(CLI::NonNegativeNumber);
+                     "disc radius in metres instead (projected; overrides --point-size and "
+                     "render.point_radius_m)")
+        ->check(CLI::NonNegativeNumber)
+        ->each([o](const std::string&) { o->point_size_m_given = true; });
     render
         ->add_option("--z-range", o->z_range,
                      "draw only points with MIN <= z <= MAX (e.g. to cut a ceiling off)")
         ->expected(2)
         ->type_name("MIN MAX");
+    o->config.add_to(*render);  // the render.* keys: point sizes, background, shading
     render->callback([o, &action] { action = [o] { return run_render(*o); }; });
 
     auto* gallery = app.add_subcommand("gallery", "render the most used words of a model to PNG");

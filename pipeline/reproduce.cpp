@@ -202,8 +202,9 @@ void write_rebuild(const std::filesystem::path& out,
 
 // BIC against |A| and instances per word, by scripts/plot_model.py (matplotlib, h5py).
 bool write_plots(const std::filesystem::path& out, const ReproduceRow& r) {
-    return run_python_script("plot_model.py", {r.result.files.model.string(), "--out",
-                                               (out / "plots").string(), "--label", r.entry.name});
+    return run_python_script("plot_model.py",
+                             {experiment_files(out, r.entry.name).model.string(), "--out",
+                              (out / "plots").string(), "--label", r.entry.name});
 }
 
 }  // namespace
@@ -293,6 +294,10 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
         config.overrides = entry.overrides;
         Experiment e;
         e.name = entry.name;
+        e.files = experiment_files(options.out, entry.name);
+        e.reuse_finished = true;
+        e.resume = ResumePolicy::kAuto;
+        e.show_progress = options.show_progress;
         e.input.source = source;
         e.input.max_scans = entry.max_scans;
         if (options.quick) {
@@ -310,8 +315,8 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
         }
         spdlog::info("reproduce: experiment {}/{}: {} ({})", rows.size() + 1, total, entry.name,
                      entry.section);
-        row.result = run_experiment(e, options.out, options.out / "data", options.show_progress);
-        models[entry.name] = row.result.files.model;
+        row.result = run_experiment(e, options.out / "data");
+        models[entry.name] = e.files.model;
         if (options.plots) write_plots(options.out, row);
         rows.push_back(std::move(row));
         const double elapsed =

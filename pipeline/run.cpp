@@ -27,25 +27,6 @@ LearnerSettings learner_settings(const PipelineConfig& config) {
 
 namespace detail {
 
-RoundCallback progress_callback(const PipelineConfig& config,
-                                const RunOptions& options,
-                                std::size_t candidates) {
-    // Shared so that the std::function stays copyable; the Progress lives as long as the run.
-    auto progress = std::make_shared<Progress>("learn", candidates, options.show_progress);
-    auto user = options.on_round;
-    const bool mdl = config.likelihood.criterion == Criterion::kMdl;
-    return [progress, user, mdl](const RoundRecord& r, const AlphabetLearner& learner) {
-        char detail[160];
-        std::snprintf(detail, sizeof detail, "|A| %zu  %s %.6g  lnL %.6g  |M| %zu", r.alphabet_size,
-                      mdl ? "MDL" : "BIC", r.bic, r.log_likelihood, r.instances);
-        progress->update(r.candidates_done, detail);
-        if (r.accepted_feature >= 0)
-            spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round, r.accepted_feature,
-                          detail, r.alphabet_size);
-        if (user) user(r, learner);
-    };
-}
-
 void add_timing(RunResult& result, const std::string& stage, double seconds) {
     result.file.timings_s.emplace_back(stage, seconds);
 }
@@ -125,12 +106,6 @@ void finish(const AlphabetLearner& learner,
     double total = 0.0;
     for (const auto& [stage, s] : f.timings_s) total += s;
     add_timing(result, "total", total);
-}
-
-void write(const RunOptions& options, const RunResult& result) {
-    if (options.output_path.empty()) return;
-    io::write_model_file(options.output_path, result.file);
-    spdlog::info("wrote {}", options.output_path);
 }
 
 DatasetFeatures concatenate(std::vector<ScanFeatures> scans) {

@@ -19,8 +19,7 @@ struct RunOptions {
     std::string input_path;                    ///< recorded in the model file
     bool show_progress = true;                 ///< progress line on the terminal
     const Alphabet* fixed_alphabet = nullptr;  ///< encode: model with this alphabet, learn nothing
-    RoundCallback on_round;                    ///< after every learning round (checkpoints)
-    std::string output_path;                   ///< model file to write at the end ("" = none)
+    RoundCallback on_round;                    ///< after every learning round
     CheckpointOptions checkpoints;             ///< checkpoint file, interval, state to resume from
 };
 
@@ -35,8 +34,9 @@ struct RunResult {
 /// The learner's settings from the config (δ from features.delta_m).
 LearnerSettings learner_settings(const PipelineConfig& config);
 
-/// The serial reference: load → features → learning → reduction → metrics, plain calls.
-/// Same output as run_graph, bit for bit.
+/// The serial reference: features → learning → refinement → reduction → metrics, plain calls.
+/// Same output as run_graph, bit for bit. Neither driver writes files other than checkpoints:
+/// run_experiment (pipeline/experiment.hpp) writes the model file and pictures.
 RunResult run_serial(const Dataset& data, const PipelineConfig& config, const RunOptions& options);
 
 /// The same as a oneTBB flow graph (pipeline/graph.cpp).
@@ -44,10 +44,6 @@ RunResult run_graph(const Dataset& data, const PipelineConfig& config, const Run
 
 /// Stages shared by both drivers once features exist (kept in one place so the two cannot drift).
 namespace detail {
-/// The per-round progress line and log.
-RoundCallback progress_callback(const PipelineConfig& config,
-                                const RunOptions& options,
-                                std::size_t candidates);
 /// Pose refinement (if refinement.iterations > 0): every instance's pose fitted by ICP, then
 /// the learner's state rebuilt; logs the criterion before and after.
 void refine(AlphabetLearner& learner, const PipelineConfig& config, RunResult& result);
@@ -63,8 +59,6 @@ void finish(const AlphabetLearner& learner,
             const RunOptions& options,
             std::vector<RoundRecord> history,
             RunResult& result);
-/// Writes result.file to options.output_path if set (PATH.tmp, then rename).
-void write(const RunOptions& options, const RunResult& result);
 /// Adds a stage's wall time to the result's timings.
 void add_timing(RunResult& result, const std::string& stage, double seconds);
 /// Concatenates per-scan features in scan order.

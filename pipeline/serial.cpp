@@ -42,7 +42,6 @@ RunResult run_serial(const Dataset& data, const PipelineConfig& config, const Ru
     detail::finish(learner, data, config, options, std::move(history), result);
     result.features = features.total();
     result.feature_count = features.features.size();
-    detail::write(options, result);
     return result;
 }
 

@@ -14,10 +14,10 @@
 #include "io/ply.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
+#include "pipeline/experiment.hpp"
 #include "pipeline/inspect.hpp"
 #include "pipeline/paper.hpp"
 #include "pipeline/render_command.hpp"
-#include "pipeline/run.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
 
@@ -50,7 +50,8 @@ Dataset simulate_and_write(const std::string& preset,
                  config.simulator.noise_sigma_m);
     const std::filesystem::path parent = std::filesystem::path(out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
-    io::write_dataset_h5(out, data, to_yaml(config));
+    // The sections that can change the data (not run or render): the text of earlier versions.
+    io::write_dataset_h5(out, data, result_yaml(config));
     spdlog::info("wrote {}", out);
     return data;
 }
@@ -71,28 +72,19 @@ int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     const Dataset data = io::read_dataset_h5(data_path);
     std::cout << inspect_report(data, data_path) << std::flush;
 
-    RunOptions options;
-    options.input_path = data_path;
-    options.show_progress = !global.quiet;
-    options.output_path = (dir / "corridor_person_model.h5").string();
-    const RunResult result = run_graph(data, config, options);
-
-    const DataCloud cloud(data);
-    const auto sigmas = compute_sigmas(data, config.likelihood);
-    const PointCloud uncovered =
-        uncovered_points(cloud.points(), sigmas, result.reconstruction.points, 2.0);
-    const auto coloured = colour_reconstruction(
-        result.reconstruction,
-        most_frequent_word(result.file.model, result.file.alphabet.words.size()), &uncovered);
-    const std::string ply = (dir / "corridor_person_recon.ply").string();
-    io::write_ply(ply, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
-    const std::string png = (dir / "corridor_person_recon.png").string();
+    Experiment run;
+    run.name = "corridor_person";
+    run.input.source = data_path;
+    run.config = config;
+    run.files.model = dir / "corridor_person_model.h5";
+    run.files.ply = dir / "corridor_person_recon.ply";
+    run.files.recon_png = dir / "corridor_person_recon.png";
     // Cut the ceiling (at 2.7 m in this building) so the picture shows the corridor's inside.
-    PictureOptions picture;
-    picture.min_z_m = -1.0;
-    picture.max_z_m = 2.2;
-    render_ply_to_png(ply, png, picture);
-    spdlog::info("wrote {} and {}", ply, png);
+    run.picture.min_z_m = -1.0;
+    run.picture.max_z_m = 2.2;
+    run.resume = ResumePolicy::kAuto;
+    run.show_progress = !global.quiet;
+    const ExperimentResult result = run_experiment(run, data, data_path);
 
     Evaluation e;
     e.metrics = result.file.metrics;

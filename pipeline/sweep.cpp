@@ -115,12 +115,24 @@ void write_tables(const Sweep& sweep,
     io::write_file_atomic((out / "sweep.md").string(), md.str());
 }
 
-Experiment point_experiment(const Sweep& sweep, const SweepPoint& p) {
+Experiment point_experiment(const Sweep& sweep,
+                            const SweepPoint& p,
+                            const std::filesystem::path& out,
+                            bool show_progress) {
     Experiment e;
     e.name = p.name;
     e.input = sweep.input;
     e.config = p.config;
-    e.pictures = sweep.pictures;
+    e.files = experiment_files(points_dir(out), p.name);
+    if (!sweep.pictures) {  // the model file alone
+        e.files.ply.clear();
+        e.files.recon_png.clear();
+        e.files.original_png.clear();
+        e.files.words_png.clear();
+    }
+    e.reuse_finished = true;
+    e.resume = ResumePolicy::kAuto;
+    e.show_progress = show_progress;
     return e;
 }
 
@@ -229,9 +241,8 @@ std::size_t run_sweep(const Sweep& sweep, const SweepOptions& options) {
         for (const auto& [k, v] : p->values) params += (params.empty() ? "" : ", ") + k + "=" + v;
         spdlog::info("sweep: point {} ({}/{}): {}", p->name, done + 1, mine.size(), params);
         const auto t0 = std::chrono::steady_clock::now();
-        const ExperimentResult r =
-            run_experiment(point_experiment(sweep, *p), points_dir(options.out),
-                           options.out / "data", options.show_progress);
+        const ExperimentResult r = run_experiment(
+            point_experiment(sweep, *p, options.out, options.show_progress), options.out / "data");
         ++done;
         if (!r.reused) {
             ++ran;

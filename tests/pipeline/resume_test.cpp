@@ -1,25 +1,16 @@
-// SPDX-FileCopyrightText: 2026 recur3d authors
-// SPDX-License-Identifier: MIT
-// `learn` killed with SIGKILL and continued with --resume ends with the same model as an
-// uninterrupted run; foreign checkpoints are refused.
-#include <fcntl.h>
+// `learn` interrupted at a known round (the hidden --interrupt-after-round raises SIGINT right
+// after it, so no timer races the run) and continued with --resume ends with the same model as
+// an uninterrupted run, bit for bit; foreign checkpoints are refused.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstring>
 #include <filesystem>
-#include <thread>
 
 #include "io/hdf5_dataset.hpp"
 #include "io/model_file.hpp"
 #include "sim/simulator.hpp"
 #include "tests/support/cli.hpp"
-
-extern char** environ;
 
 namespace recur3d {
 namespace {
@@ -35,20 +26,7 @@ struct Dir {
     ~Dir() { fs::remove_all(path); }
 };
 
-int run(const std::string& args) { return test::run_recur3d(args); }
-
-pid_t spawn(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, RECUR3D_BINARY, &actions, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-    return pid;
-}
+int run(const std::string& args, const fs::path& log = {}) { return test::run_recur3d(args, log); }
 
 void expect_same_model(const io::ModelFile& a, const io::ModelFile& b) {
     ASSERT_EQ(a.alphabet.words.size(), b.alphabet.words.size());
@@ -71,37 +49,59 @@ void expect_same_model(const io::ModelFile& a, const io::ModelFile& b) {
     EXPECT_EQ(a.config_yaml, b.config_yaml);
 }
 
-TEST(Resume, KilledRunResumesToTheUninterruptedModel) {
+TEST(Resume, InterruptedRunResumesToTheUninterruptedModel) {
     Dir dir;
     const std::string data = (dir.path / "tiny.h5").string();
     io::write_dataset_h5(data, simulate_preset("tiny", 5, SimulatorConfig{}), "");
     const std::string common =
-        "--set learning.max_candidates=400 --set features.delta_m=0.08 --threads 2";
+        "--set learning.max_candidates=100 --set features.delta_m=0.08 --threads 2";
     const std::string straight = (dir.path / "straight.h5").string();
     ASSERT_EQ(run("learn --input " + data + " --out " + straight + " " + common), 0);
+    const io::ModelFile reference = io::read_model_file(straight);
+    constexpr std::size_t kStopRound = 7;
+    ASSERT_GT(reference.history.size(), kStopRound + 1) << "the run ends before round 7";
 
-    const std::string killed = (dir.path / "killed.h5").string();
-    const std::string ckpt = killed + ".ckpt";
-    const pid_t pid = spawn({RECUR3D_BINARY, "learn", "--input", data, "--out", killed,
-                             "--checkpoint-every", "3", "--set", "learning.max_candidates=400",
-                             "--set", "features.delta_m=0.08", "--threads", "2", "--quiet"});
-    // Kill hard as soon as a checkpoint exists (somewhere in the run, wherever that is).
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!fs::exists(ckpt) && std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        GTEST_SKIP() << "the run finished before it could be killed; nothing to resume";
-    ASSERT_TRUE(fs::exists(ckpt)) << "no checkpoint was written before the kill";
-    EXPECT_FALSE(fs::exists(killed)) << "a killed run must not leave a model file";
+    // Interrupted after round 7 (checkpoints every 3 rounds, so the one on the signal counts).
+    const std::string stopped = (dir.path / "stopped.h5").string();
+    const std::string ckpt = stopped + ".ckpt";
+    const fs::path log = dir.path / "stopped.log";
+    EXPECT_EQ(run("learn --input " + data + " --out " + stopped + " --checkpoint-every 3 " +
+                      "--interrupt-after-round " + std::to_string(kStopRound) + " " + common,
+                  log),
+              128 + 2)  // 128 + SIGINT, as main returns for a signal
+        << test::file_bytes(log);
+    ASSERT_TRUE(fs::exists(ckpt)) << "no checkpoint was written on the signal";
+    EXPECT_FALSE(fs::exists(stopped)) << "an interrupted run must not leave a model file";
+    const std::string text = test::file_bytes(log);
+    EXPECT_NE(text.find("interrupted by signal 2 at round 7"), std::string::npos) << text;
+    EXPECT_EQ(text.find("learn done"), std::string::npos) << "an interrupted run is not done";
     const io::Checkpoint c = io::read_checkpoint(ckpt);
-    EXPECT_GT(c.progress.round, 0u);
+    EXPECT_EQ(c.progress.round, kStopRound);
+    ASSERT_EQ(c.history.size(), kStopRound + 1);  // rounds 0..7
+    for (std::size_t r = 0; r <= kStopRound; ++r)
+        EXPECT_EQ(std::memcmp(&c.history[r].bic, &reference.history[r].bic, sizeof(double)), 0);
 
-    ASSERT_EQ(run("learn --input " + data + " --out " + killed + " --resume " + common), 0);
+    // Resumed with the default checkpoint interval: run.* settings may differ on resume.
+    ASSERT_EQ(run("learn --input " + data + " --out " + stopped + " --resume " + common), 0);
     EXPECT_FALSE(fs::exists(ckpt)) << "the checkpoint should be removed once the model is written";
-    expect_same_model(io::read_model_file(straight), io::read_model_file(killed));
+    expect_same_model(reference, io::read_model_file(stopped));
+}
+
+// The checkpoint interval is run.checkpoint_every; --checkpoint-every overrides it.
+TEST(Resume, CheckpointEveryFlagOverridesTheConfig) {
+    Dir dir;
+    const std::string data = (dir.path / "tiny.h5").string();
+    io::write_dataset_h5(data, simulate_preset("tiny", 5, SimulatorConfig{}), "");
+    const std::string common = " --set learning.max_candidates=10 --set run.checkpoint_every=9";
+    const std::string from_config = (dir.path / "config.h5").string();
+    const std::string from_flag = (dir.path / "flag.h5").string();
+    ASSERT_EQ(run("learn --input " + data + " --out " + from_config + common), 0);
+    ASSERT_EQ(
+        run("learn --input " + data + " --out " + from_flag + common + " --checkpoint-every 4"), 0);
+    EXPECT_NE(io::read_model_file(from_config).config_yaml.find("  checkpoint_every: 9\n"),
+              std::string::npos);
+    EXPECT_NE(io::read_model_file(from_flag).config_yaml.find("  checkpoint_every: 4\n"),
+              std::string::npos);
 }
 
 TEST(Resume, ForeignOrStaleCheckpointsAreRefusedAndKept) {

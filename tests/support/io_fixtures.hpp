@@ -4,6 +4,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,11 +15,13 @@
 
 namespace recur3d::test {
 
-/// A new, empty folder named prefix + the running test's name under the system temp folder.
+/// A new, empty folder named prefix + the running test's name + the process id under the system
+/// temp folder (the id keeps test runs of two build trees on one machine apart).
 inline std::filesystem::path fresh_temp_dir(const std::string& prefix) {
     const std::filesystem::path d =
         std::filesystem::temp_directory_path() /
-        (prefix + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        (prefix + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+         std::to_string(::getpid()));
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;
