@@ -6,8 +6,8 @@
 
 #include <chrono>
 #include <cstdio>
-#include <sstream>
 
+#include "pipeline/metric_columns.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/knn.hpp"
 
@@ -81,41 +81,26 @@ PointCloud uncovered_points(const PointCloud& data,
     return out;
 }
 
-namespace {
-double runtime_of(const io::ModelFile& m) {
-    for (const auto& [stage, s] : m.timings_s)
-        if (stage == "total") return s;
-    return 0.0;
-}
-}  // namespace
-
 std::string metrics_json(const io::ModelFile& model, const Evaluation& e) {
-    const Metrics& m = e.metrics;
-    std::ostringstream o;
-    o.precision(10);
-    o << "{\"alphabet_size\": " << m.alphabet_size << ", \"instances\": " << m.instances
-      << ", \"word_points\": " << m.word_points << ", \"data_points\": " << m.data_points
-      << ", \"sparse_data_points\": " << m.sparse_data_points
-      << ", \"reconstruction_points\": " << m.reconstruction_points
-      << ", \"model_bytes\": " << m.model_bytes << ", \"original_bytes\": " << m.original_bytes
-      << ", \"compression_rate\": " << m.compression_rate << ", \"gzip_rate\": " << m.gzip_rate
-      << ", \"inliers\": " << m.at_sigma.inlier_rate
-      << ", \"outliers\": " << m.at_sigma.outlier_rate
-      << ", \"inliers_2sigma\": " << m.at_2sigma.inlier_rate
-      << ", \"outliers_2sigma\": " << m.at_2sigma.outlier_rate
-      << ", \"ceiling_inliers\": " << m.ceiling_inlier_rate
-      << ", \"ceiling_inliers_2sigma\": " << m.ceiling_inlier_rate_2sigma
-      << ", \"bic\": " << e.bic.bic << ", \"log_likelihood\": " << e.bic.log_likelihood
-      << ", \"k\": " << e.bic.k << ", \"epsilon_m\": " << model.epsilon_m
-      << ", \"delta_m\": " << model.alphabet.delta_m << ", \"runtime_s\": " << runtime_of(model)
-      << ", \"timings_s\": {";
+    // Every metric column but those that describe the run rather than the model against this
+    // data (its rounds and command), then the model's timings and this evaluation's time.
+    const RunNumbers n{model, e.metrics, e.bic.bic, e.bic.log_likelihood, e.bic.k};
+    std::string o = "{";
+    for (const MetricColumn& c : kMetricColumns) {
+        if (c.key == "rounds" || c.key == "command") continue;
+        if (o.size() > 1) o += ", ";
+        o += '"';
+        o += c.key;
+        o += "\": " + json_text(c.value(n));
+    }
+    o += ", \"timings_s\": {";
     bool first = true;
     for (const auto& [stage, s] : model.timings_s) {
-        o << (first ? "" : ", ") << "\"" << stage << "\": " << s;
+        if (!first) o += ", ";
+        o += '"' + stage + "\": " + json_text(s);
         first = false;
     }
-    o << "}, \"evaluate_s\": " << e.seconds << "}\n";
-    return o.str();
+    return o + "}, \"evaluate_s\": " + json_text(e.seconds) + "}\n";
 }
 
 std::string metrics_text(const io::ModelFile& model, const Evaluation& e) {
@@ -141,7 +126,7 @@ std::string metrics_text(const io::ModelFile& model, const Evaluation& e) {
                   100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate,
                   100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
                   100.0 * m.ceiling_inlier_rate, 100.0 * m.ceiling_inlier_rate_2sigma, e.bic.bic,
-                  e.bic.log_likelihood, e.bic.k, runtime_of(model));
+                  e.bic.log_likelihood, e.bic.k, model_runtime_s(model));
     return buf;
 }
 

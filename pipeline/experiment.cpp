@@ -18,6 +18,7 @@
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/learning_session.hpp"
+#include "pipeline/metric_columns.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
 
@@ -202,12 +203,6 @@ bool same_config(const std::string& stored_yaml, const PipelineConfig& config) {
     } catch (const std::runtime_error&) {
         return false;  // a key that no longer exists: not the same settings
     }
-}
-
-double model_runtime_s(const io::ModelFile& model) {
-    for (const auto& [stage, s] : model.timings_s)
-        if (stage == "total") return s;
-    return 0.0;
 }
 
 ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path& cache_dir) {

@@ -128,7 +128,4 @@ ExperimentResult run_experiment(const Experiment& e,
 /// written (which take their defaults) and the run and render sections do not count.
 bool same_config(const std::string& stored_yaml, const PipelineConfig& config);
 
-/// The run time of a model file: its "total" timing in seconds (0 if absent).
-double model_runtime_s(const io::ModelFile& model);
-
 }  // namespace recur3d::pipeline

@@ -2,9 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pipeline/paper.hpp"
 
-#include <cstdio>
-
-#include "pipeline/progress.hpp"
+#include <cstdint>
+#include <vector>
 
 namespace recur3d::pipeline {
 
@@ -15,28 +14,44 @@ const PaperRow* paper_row(std::string_view key) {
     return nullptr;
 }
 
+std::optional<MetricValue> paper_value(const PaperRow& paper, std::string_view key) {
+    const auto count = [](int n) { return MetricValue{static_cast<std::uint64_t>(n)}; };
+    if (key == "alphabet_size") return count(paper.alphabet_size);
+    if (key == "delta_m") return paper.delta_m;
+    if (key == "instances") return count(paper.instances);
+    if (key == "compression_rate") return paper.compression_rate;
+    if (key == "gzip_rate") return paper.gzip_rate;
+    if (key == "inliers") return paper.inliers;
+    if (key == "outliers") return paper.outliers;
+    if (key == "runtime_s") return std::string(paper.runtime);
+    return std::nullopt;
+}
+
+std::optional<MetricValue> paper_value(const PaperRebuild& paper, std::string_view key) {
+    const auto count = [](int n) { return MetricValue{static_cast<std::uint64_t>(n)}; };
+    if (key == "alphabet_size") return count(paper.alphabet_size);
+    if (key == "instances") return count(paper.instances);
+    if (key == "inliers") return paper.inliers;
+    if (key == "outliers") return paper.outliers;
+    return std::nullopt;
+}
+
 std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& paper) {
-    const Metrics& m = ours.metrics;
-    double runtime = 0.0;
-    for (const auto& [stage, s] : ours.timings_s)
-        if (stage == "total") runtime = s;
-    char buf[2048];
-    std::snprintf(
-        buf, sizeof buf,
-        "| | \\|A\\| | delta | \\|M\\| | compression | gzip | inliers (sigma) | outliers (sigma) | "
-        "inliers (2 sigma) | outliers (2 sigma) | runtime |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n"
-        "| paper: %s | %d | %.2f m | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% | | | %s |\n"
-        "| recur3d | %zu | %.2f m | %zu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f "
-        "%% "
-        "| %s |\n",
-        paper.data_set, paper.alphabet_size, paper.delta_m, paper.instances,
-        100.0 * paper.compression_rate, 100.0 * paper.gzip_rate, 100.0 * paper.inliers,
-        100.0 * paper.outliers, paper.runtime, m.alphabet_size, ours.alphabet.delta_m, m.instances,
-        100.0 * m.compression_rate, 100.0 * m.gzip_rate, 100.0 * m.at_sigma.inlier_rate,
-        100.0 * m.at_sigma.outlier_rate, 100.0 * m.at_2sigma.inlier_rate,
-        100.0 * m.at_2sigma.outlier_rate, Progress::format_duration(runtime).c_str());
-    return buf;
+    static constexpr std::string_view kKeys[] = {
+        "alphabet_size", "delta_m",  "instances",      "compression_rate", "gzip_rate",
+        "inliers",       "outliers", "inliers_2sigma", "outliers_2sigma",  "runtime_s"};
+    std::vector<std::string> headers{""};
+    std::vector<std::string> theirs{"paper: " + std::string(paper.data_set)};
+    std::vector<std::string> mine{"recur3d"};
+    const RunNumbers n = RunNumbers::of_file(ours);
+    for (const std::string_view key : kKeys) {
+        const MetricColumn& c = metric_column(key);
+        headers.emplace_back(c.header);
+        const auto v = paper_value(paper, key);
+        theirs.push_back(v ? md_text(c, *v) : "");
+        mine.push_back(md_text(c, c.value(n)));
+    }
+    return md_header(headers) + md_row(theirs) + md_row(mine);
 }
 
 }  // namespace recur3d::pipeline

@@ -2,10 +2,12 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "io/model_file.hpp"
+#include "pipeline/metric_columns.hpp"
 
 namespace recur3d::pipeline {
 
@@ -32,14 +34,20 @@ inline constexpr PaperRow kPaperOutdoor{"360° outdoor", 410,   0.25,  115995,  
 /// The paper's scene rebuilding (IV-B): the second corridor scene encoded with the first's
 /// alphabet.
 struct PaperRebuild {
+    int alphabet_size;  ///< the single scene's alphabet, used for the second scene
     int instances;
     double inliers;   ///< fraction, at σ
     double outliers;  ///< fraction, at σ
 };
-inline constexpr PaperRebuild kPaperRebuild{5263, 0.89, 0.15};
+inline constexpr PaperRebuild kPaperRebuild{70, 5263, 0.89, 0.15};
 
 /// The Table I row named "single_scene", "corridor" or "outdoor"; nullptr for any other name.
 const PaperRow* paper_row(std::string_view key);
+
+/// The paper's value of a metric column (pipeline/metric_columns.hpp), nullopt where the paper
+/// gives none; the run time is the paper's text ("7 min").
+std::optional<MetricValue> paper_value(const PaperRow& paper, std::string_view key);
+std::optional<MetricValue> paper_value(const PaperRebuild& paper, std::string_view key);
 
 /// A Markdown table: our run's metrics beside the paper's row (inliers/outliers at σ and 2σ).
 std::string paper_comparison_table(const io::ModelFile& ours, const PaperRow& paper);

@@ -59,6 +59,18 @@ YAML::Node load_yaml_file(const std::filesystem::path& path, const std::string& 
     }
 }
 
+void check_known_keys(const YAML::Node& node,
+                      const std::set<std::string>& allowed,
+                      const std::filesystem::path& path,
+                      const std::string& where) {
+    const std::string at = path.string() + ": " + (where.empty() ? "" : where + ": ");
+    if (!node.IsMap()) throw std::runtime_error(at + "expected a mapping");
+    for (const auto& kv : node) {
+        const auto key = kv.first.as<std::string>();
+        if (!allowed.contains(key)) throw std::runtime_error(at + "unknown key '" + key + "'");
+    }
+}
+
 bool run_python_script(const std::string& name, const std::vector<std::string>& args) {
     const auto script = source_tree() / "scripts" / name;
     const std::string python =

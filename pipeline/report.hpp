@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,14 @@ std::string now_utc();
 
 /// Parses a YAML file; std::runtime_error "PATH: not a readable YAML WHAT (reason)" otherwise.
 YAML::Node load_yaml_file(const std::filesystem::path& path, const std::string& what);
+
+/// Checks a map of a plan or sweep file: std::runtime_error "PATH: WHERE: unknown key 'K'" for
+/// a key not in `allowed`, "PATH: WHERE: expected a mapping" if it is no map ("PATH: ..." when
+/// `where` is empty).
+void check_known_keys(const YAML::Node& node,
+                      const std::set<std::string>& allowed,
+                      const std::filesystem::path& path,
+                      const std::string& where);
 
 /// Runs scripts/NAME of the source tree with the Debian python3 (which has python3-matplotlib
 /// and python3-h5py; a python3 earlier on PATH, e.g. pyenv's, usually has not). Logs a warning

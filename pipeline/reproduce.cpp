@@ -17,6 +17,7 @@
 
 #include "io/reader_util.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/metric_columns.hpp"
 #include "pipeline/paper.hpp"
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
@@ -31,37 +32,15 @@ namespace {
     throw std::runtime_error(path.string() + ": " + where + ": " + problem);
 }
 
-void check_keys(const YAML::Node& node,
-                const std::set<std::string>& allowed,
-                const std::filesystem::path& path,
-                const std::string& where) {
-    if (!node.IsMap()) plan_error(path, where, "expected a mapping");
-    for (const auto& kv : node) {
-        const auto key = kv.first.as<std::string>();
-        if (!allowed.contains(key)) plan_error(path, where, "unknown key '" + key + "'");
-    }
-}
-
 QuickSettings parse_quick(const YAML::Node& node,
                           const std::filesystem::path& path,
                           const std::string& where) {
     QuickSettings q;
     if (!node) return q;
-    check_keys(node, {"set", "max_scans"}, path, where);
+    check_known_keys(node, {"set", "max_scans"}, path, where);
     if (node["set"]) q.overrides = node["set"].as<std::vector<std::string>>();
     if (node["max_scans"]) q.max_scans = node["max_scans"].as<std::size_t>();
     return q;
-}
-
-// The input as ExperimentInput::source: presets as they are, real:REL under the real-data
-// folder, other paths relative to the plan's folder.
-std::string resolve_input(const std::string& input,
-                          const std::filesystem::path& plan_dir,
-                          const std::filesystem::path& real_data) {
-    if (input.starts_with("preset:")) return input;
-    if (input.starts_with("real:")) return (real_data / input.substr(5)).string();
-    const std::filesystem::path p(input);
-    return p.is_absolute() ? input : (plan_dir / p).string();
 }
 
 std::string config_label(const PlanEntry& e, bool quick, const QuickSettings& global_quick) {
@@ -98,71 +77,95 @@ std::string header(const std::string& title, const RunInfo& info) {
     return o.str();
 }
 
+// table1.csv's metric columns (the input's point count has always been "points" there) and
+// the paper's columns after them (paper_ + name).
+constexpr ReportColumn kTable1Csv[] = {
+    {"data_points", "points"}, {"command"},   {"alphabet_size"}, {"delta_m"},  {"instances"},
+    {"compression_rate"},      {"gzip_rate"}, {"inliers"},       {"outliers"}, {"inliers_2sigma"},
+    {"outliers_2sigma"},       {"bic"},       {"runtime_s"}};
+constexpr ReportColumn kTable1PaperCsv[] = {
+    {"alphabet_size"}, {"delta_m"}, {"instances"}, {"compression_rate"},
+    {"gzip_rate"},     {"inliers"}, {"outliers"},  {"runtime_s", "runtime"}};
+// table1.md's and rebuild.md's metric columns.
+constexpr ReportColumn kTable1Md[] = {
+    {"alphabet_size"}, {"delta_m"},  {"instances"},      {"compression_rate"}, {"gzip_rate"},
+    {"inliers"},       {"outliers"}, {"inliers_2sigma"}, {"outliers_2sigma"},  {"runtime_s"}};
+constexpr ReportColumn kRebuildMd[] = {{"alphabet_size"},  {"instances"}, {"compression_rate"},
+                                       {"inliers"},        {"outliers"},  {"inliers_2sigma"},
+                                       {"outliers_2sigma"}};
+
+// Cells of a skipped or missing row: the given ones, then empty up to the header's width.
+std::vector<std::string> padded(std::vector<std::string> cells, std::size_t width) {
+    cells.resize(width);
+    return cells;
+}
+
 void write_table1(const std::filesystem::path& out,
                   const std::vector<ReproduceRow>& rows,
                   const RunInfo& info,
                   const QuickSettings& global_quick) {
+    std::vector<std::string> md_headers{"experiment", "data"};
+    for (const ReportColumn& c : kTable1Md) md_headers.emplace_back(c.column().header);
+    md_headers.emplace_back("config");
     std::ostringstream md;
     md << header("Table I reproduced", info)
        << "Inliers and outliers at sigma are the paper's definition; at 2 sigma (one beam "
           "spacing) they are what a reconstruction denser than the data can reach (DESIGN.md, "
           "Metrics). The paper's row is under ours where the paper has one.\n\n"
-       << "| experiment | data | \\|A\\| | delta | \\|M\\| | compression | gzip | inliers "
-          "(sigma) | outliers (sigma) | inliers (2 sigma) | outliers (2 sigma) | runtime | config "
-          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << md_header(md_headers);
+
+    std::vector<std::string> csv_headers{"name", "section", "status", "input"};
+    for (const ReportColumn& c : kTable1Csv) csv_headers.emplace_back(c.name());
+    csv_headers.insert(csv_headers.end(), {"quick", "config", "paper_data_set"});
+    for (const ReportColumn& c : kTable1PaperCsv)
+        csv_headers.push_back("paper_" + std::string(c.name()));
     std::ostringstream csv;
-    csv << "name,section,status,input,points,command,alphabet_size,delta_m,instances,"
-           "compression_rate,gzip_rate,inliers,outliers,inliers_2sigma,outliers_2sigma,bic,"
-           "runtime_s,quick,config,paper_data_set,paper_alphabet_size,paper_delta_m,"
-           "paper_instances,paper_compression_rate,paper_gzip_rate,paper_inliers,paper_outliers,"
-           "paper_runtime\n";
+    csv << csv_row(csv_headers);
+
     for (const ReproduceRow& r : rows) {
         const PlanEntry& e = r.entry;
         const std::string cfg = config_label(e, info.quick, global_quick);
         const PaperRow* paper = paper_row(e.paper);
+        std::vector<std::string> fields{e.name, e.section, "", e.input};
         if (r.skipped) {
-            md << "| " << e.name << " | " << md_cell(e.input) << " | skipped: " << md_cell(r.note)
-               << " | | | | | | | | | | |\n";
-            csv << csv_field(e.name) << "," << csv_field(e.section) << ",skipped,"
-                << csv_field(e.input) << ",,,,,,,,,,,,,," << (info.quick ? 1 : 0) << ","
-                << csv_field(cfg) << ",,,,,,,,,\n";
+            md << md_row(padded({e.name, md_cell(e.input), "skipped: " + md_cell(r.note)},
+                                md_headers.size()));
+            fields[2] = "skipped";
+            fields.resize(fields.size() + std::size(kTable1Csv));
+            fields.insert(fields.end(), {info.quick ? "1" : "0", cfg});
+            csv << csv_row(padded(fields, csv_headers.size()));
             continue;
         }
-        const io::ModelFile& f = r.result.file;
-        const Metrics& m = f.metrics;
-        const double runtime = model_runtime_s(f);
-        md << "| " << e.name << " | " << md_cell(e.input) << " ("
-           << (r.max_scans > 0 ? fmt::format("first {} scans, ", r.max_scans) : "")
-           << thousands(m.data_points) << " pts) | " << m.alphabet_size << " | "
-           << fmt::format("{:.2f} m", f.alphabet.delta_m) << " | " << thousands(m.instances)
-           << " | " << percent(m.compression_rate) << " | " << percent(m.gzip_rate) << " | "
-           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
-           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
-           << " | " << Progress::format_duration(runtime)
-           << (r.result.reused ? " (earlier run)" : "") << " | " << md_cell(cfg) << " |\n";
-        if (paper != nullptr)
-            md << "| *paper: " << paper->data_set << "* | | " << paper->alphabet_size << " | "
-               << fmt::format("{:.2f} m", paper->delta_m) << " | "
-               << thousands(static_cast<std::size_t>(paper->instances)) << " | "
-               << percent(paper->compression_rate) << " | " << percent(paper->gzip_rate) << " | "
-               << percent(paper->inliers) << " | " << percent(paper->outliers) << " | | | "
-               << paper->runtime << " | |\n";
+        const RunNumbers n = RunNumbers::of_file(r.result.file);
+        const MetricColumn& points = metric_column("data_points");
+        std::vector<std::string> cells{
+            e.name, md_cell(e.input) + " (" +
+                        (r.max_scans > 0 ? fmt::format("first {} scans, ", r.max_scans) : "") +
+                        md_text(points, points.value(n)) + " pts)"};
+        for (const ReportColumn& c : kTable1Md)
+            cells.push_back(md_text(c.column(), c.column().value(n)));
+        cells.back() += r.result.reused ? " (earlier run)" : "";  // the runtime
+        cells.push_back(md_cell(cfg));
+        md << md_row(cells);
+        if (paper != nullptr) {
+            std::vector<std::string> paper_cells{"*paper: " + std::string(paper->data_set) + "*",
+                                                 ""};
+            for (const ReportColumn& c : kTable1Md) {
+                const auto v = paper_value(*paper, c.key);
+                paper_cells.push_back(v ? md_text(c.column(), *v) : "");
+            }
+            md << md_row(padded(paper_cells, md_headers.size()));
+        }
         // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
-        csv << fmt::format(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(e.name),
-            csv_field(e.section), r.result.reused ? "reused" : "done", csv_field(e.input),
-            m.data_points, f.command, m.alphabet_size, f.alphabet.delta_m, m.instances,
-            m.compression_rate, m.gzip_rate, m.at_sigma.inlier_rate, m.at_sigma.outlier_rate,
-            m.at_2sigma.inlier_rate, m.at_2sigma.outlier_rate, f.bic, runtime, info.quick ? 1 : 0,
-            csv_field(cfg));
-        if (paper != nullptr)
-            csv << fmt::format(",{},{},{},{},{},{},{},{},{}", csv_field(paper->data_set),
-                               paper->alphabet_size, paper->delta_m, paper->instances,
-                               paper->compression_rate, paper->gzip_rate, paper->inliers,
-                               paper->outliers, csv_field(paper->runtime));
-        else
-            csv << ",,,,,,,,,";
-        csv << "\n";
+        fields[2] = r.result.reused ? "reused" : "done";
+        for (const ReportColumn& c : kTable1Csv) fields.push_back(csv_text(c.column().value(n)));
+        fields.insert(fields.end(), {info.quick ? "1" : "0", cfg});
+        if (paper != nullptr) {
+            fields.emplace_back(paper->data_set);
+            for (const ReportColumn& c : kTable1PaperCsv)
+                fields.push_back(csv_text(*paper_value(*paper, c.key)));
+        }
+        csv << csv_row(padded(fields, csv_headers.size()));
     }
     io::write_file_atomic((out / "table1.md").string(), md.str());
     io::write_file_atomic((out / "table1.csv").string(), csv.str());
@@ -171,31 +174,34 @@ void write_table1(const std::filesystem::path& out,
 void write_rebuild(const std::filesystem::path& out,
                    const std::vector<ReproduceRow>& rows,
                    const RunInfo& info) {
+    std::vector<std::string> headers{"experiment", "alphabet from"};
+    for (const ReportColumn& c : kRebuildMd) headers.emplace_back(c.column().header);
     std::ostringstream md;
     md << header("Scene rebuilding reproduced", info)
        << "A second scene encoded with the alphabet learned on the first (paper IV-B: model "
           "construction and instance reduction with a fixed alphabet).\n\n"
-       << "| experiment | alphabet from | \\|A\\| | \\|M\\| | compression | inliers (sigma) | "
-          "outliers (sigma) | inliers (2 sigma) | outliers (2 sigma) |\n"
-       << "|---|---|---|---|---|---|---|---|---|\n";
+       << md_header(headers);
     for (const ReproduceRow& r : rows) {
         if (r.entry.alphabet_from.empty()) continue;
         if (r.skipped) {
-            md << "| " << r.entry.name << " | " << r.entry.alphabet_from
-               << " | skipped: " << md_cell(r.note) << " | | | | | | |\n";
+            md << md_row(
+                padded({r.entry.name, r.entry.alphabet_from, "skipped: " + md_cell(r.note)},
+                       headers.size()));
             continue;
         }
-        const Metrics& m = r.result.file.metrics;
-        md << "| " << r.entry.name << " | " << r.entry.alphabet_from << " | " << m.alphabet_size
-           << " | " << thousands(m.instances) << " | " << percent(m.compression_rate) << " | "
-           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
-           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
-           << " |\n";
-        if (r.entry.paper == "rebuild")
-            md << "| *paper: second corridor scene* | single scene | 70 | "
-               << thousands(static_cast<std::size_t>(kPaperRebuild.instances)) << " | | "
-               << percent(kPaperRebuild.inliers) << " | " << percent(kPaperRebuild.outliers)
-               << " | | |\n";
+        const RunNumbers n = RunNumbers::of_file(r.result.file);
+        std::vector<std::string> cells{r.entry.name, r.entry.alphabet_from};
+        for (const ReportColumn& c : kRebuildMd)
+            cells.push_back(md_text(c.column(), c.column().value(n)));
+        md << md_row(cells);
+        if (r.entry.paper == "rebuild") {
+            std::vector<std::string> paper_cells{"*paper: second corridor scene*", "single scene"};
+            for (const ReportColumn& c : kRebuildMd) {
+                const auto v = paper_value(kPaperRebuild, c.key);
+                paper_cells.push_back(v ? md_text(c.column(), *v) : "");
+            }
+            md << md_row(paper_cells);
+        }
     }
     io::write_file_atomic((out / "rebuild.md").string(), md.str());
 }
@@ -215,7 +221,7 @@ Plan load_plan(const std::filesystem::path& path) {
     plan.path = path;
     const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
     try {
-        check_keys(root, {"real_data", "quick", "experiments"}, path, "top level");
+        check_known_keys(root, {"real_data", "quick", "experiments"}, path, "top level");
         plan.real_data = dir / root["real_data"].as<std::string>("../../shared/data/real");
         plan.quick = parse_quick(root["quick"], path, "quick");
         if (!root["experiments"] || !root["experiments"].IsSequence() ||
@@ -226,10 +232,10 @@ Plan load_plan(const std::filesystem::path& path) {
             PlanEntry e;
             const std::string where =
                 "experiment " + (n["name"] ? n["name"].as<std::string>() : std::string("?"));
-            check_keys(n,
-                       {"name", "section", "input", "config", "set", "paper", "alphabet_from",
-                        "max_scans", "z_range", "quick"},
-                       path, where);
+            check_known_keys(n,
+                             {"name", "section", "input", "config", "set", "paper", "alphabet_from",
+                              "max_scans", "z_range", "quick"},
+                             path, where);
             if (!n["name"] || !n["input"]) plan_error(path, where, "needs name and input");
             e.name = n["name"].as<std::string>();
             e.section = n["section"].as<std::string>("");
@@ -276,7 +282,8 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
     for (const PlanEntry& entry : plan.entries) {
         ReproduceRow row;
         row.entry = entry;
-        const std::string source = resolve_input(entry.input, plan.path.parent_path(), real_data);
+        const std::string source =
+            resolve_input_source(entry.input, plan.path.parent_path(), real_data);
         if (entry.input.starts_with("real:") && !std::filesystem::exists(source)) {
             row.skipped = true;
             row.note = "real data not found at " + source;

@@ -17,10 +17,10 @@
 
 #include "io/reader_util.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/metric_columns.hpp"
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/report.hpp"
-#include "stages/likelihood.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -52,16 +52,32 @@ struct PointRow {
     io::ModelFile file;
 };
 
+// sweep.csv has every metric but the command (a sweep only learns); sweep.md a summary.
+constexpr std::string_view kSweepMd[] = {
+    "alphabet_size", "instances",      "compression_rate", "gzip_rate", "inliers",
+    "outliers",      "inliers_2sigma", "outliers_2sigma",  "bic",       "runtime_s"};
+
+std::vector<const MetricColumn*> sweep_csv_columns() {
+    std::vector<const MetricColumn*> columns;
+    for (const MetricColumn& c : kMetricColumns)
+        if (c.key != "command") columns.push_back(&c);
+    return columns;
+}
+
 void write_tables(const Sweep& sweep,
                   const std::filesystem::path& out,
                   const std::vector<PointRow>& rows) {
+    const auto csv_columns = sweep_csv_columns();
+    std::vector<std::string> csv_headers{"point"};
+    csv_headers.insert(csv_headers.end(), sweep.keys.begin(), sweep.keys.end());
+    csv_headers.emplace_back("status");
+    for (const MetricColumn* c : csv_columns) csv_headers.emplace_back(c->key);
     std::ostringstream csv;
-    csv << "point";
-    for (const auto& k : sweep.keys) csv << "," << csv_field(k);
-    csv << ",status,alphabet_size,instances,word_points,data_points,sparse_data_points,"
-           "reconstruction_points,model_bytes,original_bytes,compression_rate,gzip_rate,inliers,"
-           "outliers,inliers_2sigma,outliers_2sigma,ceiling_inliers,ceiling_inliers_2sigma,bic,"
-           "log_likelihood,k,epsilon_m,delta_m,rounds,runtime_s\n";
+    csv << csv_row(csv_headers);
+
+    std::vector<std::string> md_headers{"point"};
+    for (const auto& k : sweep.keys) md_headers.push_back(md_cell(k));
+    for (const std::string_view key : kSweepMd) md_headers.emplace_back(metric_column(key).header);
     std::ostringstream md;
     md << "# Sweep " << sweep.path.filename().string() << "\n\n"
        << "- made by `recur3d sweep` (report written " << now_utc() << ")\n"
@@ -72,44 +88,36 @@ void write_tables(const Sweep& sweep,
        << (sweep.input.max_scans > 0 ? fmt::format(" (first {} scans)", sweep.input.max_scans) : "")
        << "; " << sweep.points.size() << " points\n\n"
        << "Inliers/outliers at sigma are the paper's definition; at 2 sigma, one beam spacing. "
-          "Runtime is each point's own learn + reduce + metrics time.\n\n| point |";
-    for (const auto& k : sweep.keys) md << " " << md_cell(k) << " |";
-    md << " \\|A\\| | \\|M\\| | compression | gzip | inliers (sigma) | outliers (sigma) | inliers "
-          "(2 sigma) | outliers (2 sigma) | BIC | runtime |\n|---|";
-    for (std::size_t i = 0; i < sweep.keys.size(); ++i) md << "---|";
-    md << "---|---|---|---|---|---|---|---|---|---|\n";
+          "Runtime is each point's own learn + reduce + metrics time.\n\n"
+       << md_header(md_headers);
 
     for (const PointRow& r : rows) {
         const SweepPoint& p = *r.point;
-        csv << p.name;
-        md << "| " << p.name << " |";
+        std::vector<std::string> fields{p.name};
+        std::vector<std::string> cells{p.name};
         for (const auto& [key, value] : p.values) {
-            csv << "," << csv_field(value);
-            md << " " << md_cell(value) << " |";
+            fields.push_back(value);
+            cells.push_back(md_cell(value));
         }
         if (!r.found) {
-            csv << ",missing" << std::string(23, ',') << "\n";
-            md << " missing | | | | | | | | | |\n";
+            fields.emplace_back("missing");
+            fields.resize(csv_headers.size());
+            cells.emplace_back("missing");
+            cells.resize(md_headers.size());
+            csv << csv_row(fields);
+            md << md_row(cells);
             continue;
         }
-        const io::ModelFile& f = r.file;
-        const Metrics& m = f.metrics;
-        const std::size_t k = parameter_count(m.word_points, m.instances, p.config.likelihood);
-        const double runtime = model_runtime_s(f);
+        const RunNumbers n = RunNumbers::of_file(r.file);
         // Shortest round-trip formatting: the CSV holds exactly the model file's numbers.
-        csv << fmt::format(
-            ",done,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            m.alphabet_size, m.instances, m.word_points, m.data_points, m.sparse_data_points,
-            m.reconstruction_points, m.model_bytes, m.original_bytes, m.compression_rate,
-            m.gzip_rate, m.at_sigma.inlier_rate, m.at_sigma.outlier_rate, m.at_2sigma.inlier_rate,
-            m.at_2sigma.outlier_rate, m.ceiling_inlier_rate, m.ceiling_inlier_rate_2sigma, f.bic,
-            f.log_likelihood, k, f.epsilon_m, f.alphabet.delta_m, f.history.size(), runtime);
-        md << " " << m.alphabet_size << " | " << thousands(m.instances) << " | "
-           << percent(m.compression_rate) << " | " << percent(m.gzip_rate) << " | "
-           << percent(m.at_sigma.inlier_rate) << " | " << percent(m.at_sigma.outlier_rate) << " | "
-           << percent(m.at_2sigma.inlier_rate) << " | " << percent(m.at_2sigma.outlier_rate)
-           << " | " << fmt::format("{:.6g}", f.bic) << " | " << Progress::format_duration(runtime)
-           << " |\n";
+        fields.emplace_back("done");
+        for (const MetricColumn* c : csv_columns) fields.push_back(csv_text(c->value(n)));
+        for (const std::string_view key : kSweepMd) {
+            const MetricColumn& c = metric_column(key);
+            cells.push_back(md_text(c, c.value(n)));
+        }
+        csv << csv_row(fields);
+        md << md_row(cells);
     }
     io::write_file_atomic((out / "sweep.csv").string(), csv.str());
     io::write_file_atomic((out / "sweep.md").string(), md.str());
@@ -146,18 +154,9 @@ Sweep load_sweep(const std::filesystem::path& path) {
     PipelineConfig base;
     std::vector<std::vector<std::string>> values;
     try {
-        if (!root.IsMap()) sweep_error(path, "expected a mapping");
-        const std::set<std::string> allowed{"input",     "base",     "set",
-                                            "max_scans", "pictures", "grid"};
-        for (const auto& kv : root)
-            if (!allowed.contains(kv.first.as<std::string>()))
-                sweep_error(path, "unknown key '" + kv.first.as<std::string>() + "'");
+        check_known_keys(root, {"input", "base", "set", "max_scans", "pictures", "grid"}, path, "");
         if (!root["input"]) sweep_error(path, "needs input");
-        const std::string input = root["input"].as<std::string>();
-        sweep.input.source =
-            input.starts_with("preset:") || std::filesystem::path(input).is_absolute()
-                ? input
-                : (dir / input).string();
+        sweep.input.source = resolve_input_source(root["input"].as<std::string>(), dir);
         sweep.input.max_scans = root["max_scans"].as<std::size_t>(0);
         sweep.pictures = root["pictures"].as<bool>(false);
         if (root["base"]) base = load_config_file((dir / root["base"].as<std::string>()).string());

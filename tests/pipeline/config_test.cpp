@@ -123,6 +123,44 @@ TEST(Config, UnknownEnumNameListsTheValidOnesWithKeyAndFile) {
                  std::runtime_error);
 }
 
+// run.* and render.* change no number: checkpoints and finished runs are matched without them.
+TEST(Config, ResultSettingsLeaveOutRunAndRender) {
+    PipelineConfig a, b;
+    b.run.checkpoint_every = 3;
+    b.run.scans_in_flight = 1;
+    b.render.background = 0;
+    EXPECT_NE(to_yaml(a), to_yaml(b));
+    EXPECT_TRUE(same_result_settings(a, b));
+    b.likelihood.lambda = 2.0;
+    EXPECT_FALSE(same_result_settings(a, b));
+    const std::string result = result_yaml(a);
+    EXPECT_EQ(result.find("\nrun:"), std::string::npos);
+    EXPECT_EQ(result.find("\nrender:"), std::string::npos);
+    // The full text is the result text with the two sections appended.
+    const std::string full = to_yaml(a);
+    EXPECT_EQ(full.compare(0, result.size() - 1, result, 0, result.size() - 1), 0);
+    EXPECT_NE(full.find("\nrun:\n  scans_in_flight: 4\n  checkpoint_every: 25\nrender:\n"),
+              std::string::npos);
+}
+
+TEST(Config, RunAndRenderSectionsAreSetAndValidated) {
+    PipelineConfig c;
+    apply_override(c, "run.scans_in_flight=2");
+    apply_override(c, "render.depth_fade=0.5");
+    EXPECT_EQ(c.run.scans_in_flight, 2u);
+    EXPECT_DOUBLE_EQ(c.render.depth_fade, 0.5);
+    c.run.scans_in_flight = 0;
+    try {
+        validate(c, "exp.yaml");
+        FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_STREQ(e.what(), "invalid config in exp.yaml: run.scans_in_flight must be >= 1");
+    }
+    c = PipelineConfig{};
+    c.render.background = 300;
+    EXPECT_THROW(validate(c, "exp.yaml"), std::runtime_error);
+}
+
 TEST(Config, OverridesOnlyGivenKeys) {
     const PipelineConfig c = parse_config("input:\n  min_range_m: 0.5\n", "test");
     EXPECT_DOUBLE_EQ(c.input.min_range_m, 0.5);

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "io/model_file.hpp"
+#include "pipeline/metric_columns.hpp"
 #include "tests/support/cli.hpp"
 #include "tests/support/io_fixtures.hpp"
 
