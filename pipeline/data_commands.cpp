@@ -57,8 +57,9 @@ int run_convert(const ConvertOptions& options) {
     const Dataset data = io::read_dataset(options.in, config.input);
     const std::filesystem::path parent = std::filesystem::path(options.out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
-    // The effective config goes into the file, so the conversion can be repeated from it.
-    io::write_dataset_h5(options.out, data, to_yaml(config));
+    // The effective config goes into the file, so the conversion can be repeated from it (its
+    // run and render sections, which cannot change data, left out as in every data set file).
+    io::write_dataset_h5(options.out, data, result_yaml(config));
     spdlog::info("wrote {}: {} scans, {} points (dropped {})", options.out, data.scans.size(),
                  data.total_points(), [&] {
                      std::size_t n = 0;

@@ -79,7 +79,7 @@ int run_features(const FeaturesOptions& opts) {
     for (const Scan& s : data.scans) info.scan_names.push_back(s.name);
     info.delta_m = config.features.delta_m;
     info.patch_size = config.features.descriptor.patch_size;
-    info.config_yaml = to_yaml(config);
+    info.config_yaml = result_yaml(config);  // run and render cannot change features
     make_parent(opts.out);
     io::write_features_h5(opts.out, features, info);
     spdlog::info("wrote {}", opts.out);
