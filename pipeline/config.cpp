@@ -7,7 +7,10 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <type_traits>
+
+#include "stages/enum_names.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -24,6 +27,7 @@ concept Validating = requires(const T& t) {
 
 template <class T>
 std::string type_name() {
+    if constexpr (NamedEnum<T>) return enum_choices<T>();
     if constexpr (std::is_same_v<T, bool>) return "a boolean";
     if constexpr (std::is_same_v<T, std::string>) return "a string";
     if constexpr (std::is_floating_point_v<T>) return "a number";
@@ -55,14 +59,24 @@ public:
                 throw std::runtime_error("config key '" + full + "' in " + origin_ + ": expected " +
                                          type_name<T>());
             const std::string text = child.Scalar();
-            try {
-                if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
-                    if (!text.empty() && text[0] == '-') throw YAML::Exception({}, "negative");
+            if constexpr (NamedEnum<T>) {
+                const auto parsed = parse_enum<T>(text);
+                if (!parsed)
+                    throw std::runtime_error("config key '" + full + "' in " + origin_ +
+                                             ": expected " + enum_choices<T>() + ", found '" +
+                                             text + "'");
+                value = *parsed;
+            } else {
+                try {
+                    if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
+                        if (!text.empty() && text[0] == '-') throw YAML::Exception({}, "negative");
+                    }
+                    value = child.as<T>();
+                } catch (const YAML::Exception&) {
+                    throw std::runtime_error("config key '" + full + "' in " + origin_ +
+                                             ": expected " + type_name<T>() + ", found '" + text +
+                                             "'");
                 }
-                value = child.as<T>();
-            } catch (const YAML::Exception&) {
-                throw std::runtime_error("config key '" + full + "' in " + origin_ + ": expected " +
-                                         type_name<T>() + ", found '" + text + "'");
             }
         }
     }
@@ -104,6 +118,9 @@ public:
             out_ << text;
         } else if constexpr (std::is_same_v<T, std::string>) {
             out_ << YAML::DoubleQuoted << value;
+        } else if constexpr (NamedEnum<T>) {
+            // Quoted like a string: enum options were strings before and keep their YAML text.
+            out_ << YAML::DoubleQuoted << std::string(enum_name(value));
         } else if constexpr (std::is_same_v<T, bool>) {
             out_ << (value ? "true" : "false");
         } else {
@@ -133,6 +150,8 @@ public:
             rows_.emplace_back(full, s.str());
         } else if constexpr (std::is_same_v<T, std::string>) {
             rows_.emplace_back(full, value);
+        } else if constexpr (NamedEnum<T>) {
+            rows_.emplace_back(full, std::string(enum_name(value)));
         } else if constexpr (std::is_same_v<T, bool>) {
             rows_.emplace_back(full, value ? "true" : "false");
         } else {
@@ -242,6 +261,39 @@ std::string to_yaml(const PipelineConfig& config) {
     copy.visit(writer);
     out << YAML::EndMap;
     return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+// The top-level sections that change no number of a run (result_yaml).
+bool is_execution_section(std::string_view key) { return key == "run" || key == "render"; }
+
+// Passes every key but the execution sections on to a YamlWriter.
+class ResultWriter {
+public:
+    explicit ResultWriter(YamlWriter& writer) : writer_(writer) {}
+    template <class T>
+    void operator()(const char* key, T& value) {
+        if (!is_execution_section(key)) writer_(key, value);
+    }
+
+private:
+    YamlWriter& writer_;
+};
+}  // namespace
+
+std::string result_yaml(const PipelineConfig& config) {
+    PipelineConfig copy = config;
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    YamlWriter writer(out);
+    ResultWriter result(writer);
+    copy.visit(result);
+    out << YAML::EndMap;
+    return std::string(out.c_str()) + "\n";
+}
+
+bool same_result_settings(const PipelineConfig& a, const PipelineConfig& b) {
+    return result_yaml(a) == result_yaml(b);
 }
 
 std::vector<std::pair<std::string, std::string>> flatten(const PipelineConfig& config) {
