@@ -3,12 +3,18 @@
 #pragma once
 
 #include <stdexcept>
-#include <string>
 
 #include "codec/instance_coder.hpp"
 #include "codec/residual_coder.hpp"
+#include "stages/enum_names.hpp"
 
 namespace recur3d::codec {
+
+/// What the compact file codes besides the points it codes directly.
+enum class WordMode { kLearn, kNone };
+inline constexpr EnumName<WordMode> kWordModeNames[] = {{WordMode::kLearn, "learn"},
+                                                        {WordMode::kNone, "none"}};
+constexpr std::span<const EnumName<WordMode>> enum_names(WordMode) { return kWordModeNames; }
 
 /// The `codec:` section of the config: how the compact file (.r3d) is made.
 struct CodecConfig {
@@ -18,7 +24,7 @@ struct CodecConfig {
     bool cross_scan = true;
     /// "learn": learn words (or use --alphabet) and code their instances; "none": every point
     /// is coded directly, no alphabet.
-    std::string words = "learn";
+    WordMode words = WordMode::kLearn;
 
     template <class V>
     void visit(V& v) {
@@ -33,8 +39,6 @@ struct CodecConfig {
     void validate() const {
         residual.validate();
         quantization.validate();
-        if (words != "learn" && words != "none")
-            throw std::invalid_argument("words must be \"learn\" or \"none\"");
     }
 };
 

@@ -50,7 +50,7 @@ CompressOutcome compress_dataset(const Dataset& data,
                      known->words.size(), known->delta_m);
     }
     RunResult model;
-    const bool use_words = known != nullptr || config.codec.words == "learn";
+    const bool use_words = known != nullptr || config.codec.words == codec::WordMode::kLearn;
     if (use_words) {
         RunOptions options;
         options.input_path = request.input_path;

@@ -43,7 +43,6 @@ RunResult run_serial(const Dataset& data, const PipelineConfig& config, const Ru
     result.features = features.total();
     result.feature_count = features.features.size();
     result.feature_scan_begin = features.scan_begin;
-    detail::write(options, result);
     return result;
 }
 
