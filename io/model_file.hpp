@@ -7,8 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "stages/alphabet_learning.hpp"
-#include "stages/instance_reduction.hpp"
+#include "stages/learning_records.hpp"
 #include "stages/metrics.hpp"
 #include "stages/types.hpp"
 

@@ -11,6 +11,7 @@
 
 #include "stages/data_cloud.hpp"
 #include "stages/excess_table.hpp"
+#include "stages/learning_records.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/model.hpp"
 #include "stages/reconstruction.hpp"
@@ -231,28 +232,6 @@ private:
 
     std::vector<std::int64_t> q_;
     ExcessTable excess_;  // u_i = ln Q_i + c0 of the points with Q_i > 0
-};
-
-/// One row of the learning history (the BIC-evolution plot).
-struct RoundRecord {
-    std::size_t round = 0;                ///< 0 = the state before the first candidate
-    std::size_t candidates_done = 0;      ///< candidates evaluated so far
-    std::size_t alphabet_size = 0;        ///< |A| after the round
-    double bic = 0.0;                     ///< criterion after the round
-    double log_likelihood = 0.0;          ///< ln L after the round
-    std::size_t k = 0;                    ///< parameters after the round
-    std::size_t instances = 0;            ///< |M| after the round
-    std::size_t reconstruction_size = 0;  ///< |R̂| after the round
-    std::int64_t accepted_feature = -1;   ///< feature whose word was accepted, −1 = none
-    std::size_t failures_in_a_row = 0;    ///< non-improving candidates in a row after the round
-};
-
-/// Where a learning run stands (to resume after a checkpoint: replay accepted_features into a
-/// fresh learner, then pass the last record's counters here).
-struct LearningProgress {
-    std::size_t round = 0;              ///< rounds done; 0 = fresh (round 0 gets recorded)
-    std::size_t candidates_done = 0;    ///< candidates of the sequence already consumed
-    std::size_t failures_in_a_row = 0;  ///< for patience
 };
 
 /// Called after every round (and for round 0) with the record and the learner.

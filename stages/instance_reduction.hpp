@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "stages/alphabet_learning.hpp"
+#include "stages/learning_records.hpp"
 
 namespace recur3d {
 
@@ -22,24 +23,6 @@ struct ReductionConfig {
         v("hold_m_fixed", hold_m_fixed);
     }
     void validate() const {}
-};
-
-/// What the reduction did, for the log and the report.
-struct ReductionReport {
-    std::size_t evaluated = 0;              ///< instances examined
-    std::size_t removed = 0;                ///< instances removed
-    std::size_t instances_before = 0;       ///< |M| before
-    std::size_t instances_after = 0;        ///< |M| after
-    std::size_t reconstruction_before = 0;  ///< |R̂| before
-    std::size_t reconstruction_after = 0;   ///< |R̂| after
-    std::size_t covered_before = 0;  ///< data points with an R̂ point within window·σ_i, before
-    std::size_t covered_after = 0;   ///< the same after
-    std::size_t explained_before = 0;    ///< data points above the likelihood floor, before
-    std::size_t explained_after = 0;     ///< the same after
-    double log_likelihood_before = 0.0;  ///< ln L before
-    double log_likelihood_after = 0.0;   ///< ln L after (never lower when !hold_m_fixed)
-    double bic_before = 0.0;             ///< criterion before
-    double bic_after = 0.0;              ///< criterion after
 };
 
 /// Visits the words by occurrence count (most first, ties to the lower word index) and each
