@@ -2,8 +2,9 @@
 // SPDX-License-Identifier: MIT
 #include "stages/feature_points.hpp"
 
-#include <cmath>
 #include <unordered_map>
+
+#include "stages/cell_key.hpp"
 
 namespace recur3d {
 namespace {
@@ -12,34 +13,36 @@ namespace {
 class ChosenGrid {
 public:
     ChosenGrid(const PointCloud& points, double cell_m)
-        : points_(points), inverse_cell_(1.0 / cell_m) {}
+        : points_(points), cell_m_(cell_m), inverse_cell_(1.0 / cell_m) {}
 
-    void add(std::uint32_t i) { cells_[key(cell_of(points_[i]))].push_back(i); }
+    void add(std::uint32_t i) { cells_[key_of(points_[i])].push_back(i); }
 
     bool covered(const Point3f& p, double squared_radius) const {
-        const Eigen::Vector3i c = cell_of(p);
-        // The own cell first: it holds the covering point most of the time.
-        if (covered_in(key(c), p, squared_radius)) return true;
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
+        // The own cell first: it holds the covering point most of the time. p is a data point,
+        // so its cell must fit a key (cell_key.hpp); a neighbour that does not fit holds nothing.
+        const std::uint64_t own = key_of(p);
+        if (covered_in(own, p, squared_radius)) return true;
+        const CellIndex c = unpack_cell_key(own);
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+            for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dz = -1; dz <= 1; ++dz) {
                     if (dx == 0 && dy == 0 && dz == 0) continue;
-                    if (covered_in(key(c + Eigen::Vector3i(dx, dy, dz)), p, squared_radius))
+                    if (!cell_fits(c.x + dx) || !cell_fits(c.y + dy) || !cell_fits(c.z + dz))
+                        continue;
+                    if (covered_in(pack_cell_key(c.x + dx, c.y + dy, c.z + dz), p, squared_radius))
                         return true;
                 }
         return false;
     }
 
 private:
-    Eigen::Vector3i cell_of(const Point3f& p) const {
-        return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inverse_cell_)),
-                               static_cast<int>(std::floor(p.y() * inverse_cell_)),
-                               static_cast<int>(std::floor(p.z() * inverse_cell_)));
-    }
-    static std::uint64_t key(const Eigen::Vector3i& c) {
-        // 21 bits per axis: ±10^6 cells, i.e. ±50 km at ρ = 5 cm.
-        auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
-        return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
+    // Cells by multiplying with the inverse edge (not cell_key's division): any consistent
+    // rounding gives the same cover, since covered() tests the exact distances; this one is kept
+    // so the buckets stay as they were.
+    std::uint64_t key_of(const Point3f& p) const {
+        return pack_point_cell_key(p, cell_m_, floor_to_cell(p.x() * inverse_cell_),
+                                   floor_to_cell(p.y() * inverse_cell_),
+                                   floor_to_cell(p.z() * inverse_cell_));
     }
     bool covered_in(std::uint64_t k, const Point3f& p, double squared_radius) const {
         const auto it = cells_.find(k);
@@ -50,6 +53,7 @@ private:
     }
 
     const PointCloud& points_;
+    double cell_m_;
     double inverse_cell_;
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
 };

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "stages/cell_key.hpp"
 #include "stages/hash.hpp"
 
 namespace recur3d {
@@ -102,27 +103,11 @@ LikelihoodConstants likelihood_constants(std::span<const double> sigmas,
     return c;
 }
 
-namespace {
-
-constexpr double kCellLimit = 1048575.0;  // 2^20 − 1 cells either side of the origin per axis
-
-// Cell coordinate of x in cells of edge `size`: floor, clamped so that it packs in 21 bits.
-// Clamping is monotone, so a query's cell range still covers every point it can reach.
-std::int64_t cell_coordinate(double x, double size) {
-    return static_cast<std::int64_t>(std::clamp(std::floor(x / size), -kCellLimit, kCellLimit));
-}
-
-std::uint64_t pack_cell(std::int64_t x, std::int64_t y, std::int64_t z) {
-    const auto bits = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)); };
-    return (bits(x) << 42) | (bits(y) << 21) | bits(z);
-}
-
-std::uint64_t cell_key(const Point3f& p, double size) {
-    return pack_cell(cell_coordinate(p.x(), size), cell_coordinate(p.y(), size),
-                     cell_coordinate(p.z(), size));
-}
-
-}  // namespace
+// Cell keys (cell_key.hpp): the data's cells, and the coarse cells around them, always fit, since
+// no cell edge is below extent / 2^19 (the SigmaBands constructor). A query box may reach beyond
+// the data (a far representative), so its cell ranges are clamped to the key range: that drops
+// only cells that cannot hold data, so the points found are the same. (Coordinates used to be
+// clamped one by one to ±(2^20 − 1): a range beyond the data then visited an empty edge cell.)
 
 SigmaBands::CellMap::CellMap(std::size_t expected) {
     std::size_t n = 64;
@@ -186,7 +171,7 @@ SigmaBands::SigmaBands(const PointCloud& points, std::span<const double> sigmas,
         max_sigma = std::max(max_sigma, band.max_sigma);
         // Cells as large as the search radius, so a ball overlaps at most two per axis; slightly
         // larger than window·σ so that float rounding never drops a pair that the exact double
-        // test in quantized_weight keeps; never so small that the 21-bit coordinates clamp.
+        // test in quantized_weight keeps; never so small that a data cell leaves the key range.
         band.radius = std::max(window_ * band.max_sigma * (1.0 + 1e-5) + 1e-6, extent / 524288.0);
         std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
         order.reserve(members[b].size());
@@ -219,15 +204,12 @@ SigmaBands::SigmaBands(const PointCloud& points, std::span<const double> sigmas,
     for (std::size_t b = 0; b < bands_.size(); ++b) {
         const std::uint64_t bit = std::uint64_t{1} << std::min<std::size_t>(b, 63);
         for (std::size_t e = 0; e < bands_[b].points.size(); ++e, ++k) {
-            const Point3f& p = bands_[b].points[e];
-            const std::int64_t cx = cell_coordinate(p.x(), coarse_size_);
-            const std::int64_t cy = cell_coordinate(p.y(), coarse_size_);
-            const std::int64_t cz = cell_coordinate(p.z(), coarse_size_);
             if (e > 0 && coarse[k] == coarse[k - 1]) continue;  // same cell as the last point
+            const CellIndex c = unpack_cell_key(coarse[k]);
             for (std::int64_t dx = -1; dx <= 1; ++dx)
                 for (std::int64_t dy = -1; dy <= 1; ++dy)
                     for (std::int64_t dz = -1; dz <= 1; ++dz)
-                        band_mask_[pack_cell(cx + dx, cy + dy, cz + dz)] |= bit;
+                        band_mask_[pack_cell_key(c.x + dx, c.y + dy, c.z + dz)] |= bit;
         }
     }
 }
@@ -241,12 +223,13 @@ void SigmaBands::for_each_near(const Point3f& a, const Point3f& b, F&& f) const 
     for (int d = 0; d < 3; ++d) {
         m0[d] = cell_coordinate(lo_f[d], coarse_size_);
         m1[d] = cell_coordinate(hi_f[d], coarse_size_);
+        clamp_cell_range(m0[d], m1[d]);
     }
     std::uint64_t mask = 0;
     for (std::int64_t x = m0[0]; x <= m1[0]; ++x)
         for (std::int64_t y = m0[1]; y <= m1[1]; ++y)
             for (std::int64_t z = m0[2]; z <= m1[2]; ++z)
-                if (const std::uint64_t* m = band_mask_.find(pack_cell(x, y, z))) mask |= *m;
+                if (const std::uint64_t* m = band_mask_.find(pack_cell_key(x, y, z))) mask |= *m;
     if (mask == 0) return;
     const Eigen::Vector3d lo = lo_f.cast<double>();
     const Eigen::Vector3d hi = hi_f.cast<double>();
@@ -258,11 +241,12 @@ void SigmaBands::for_each_near(const Point3f& a, const Point3f& b, F&& f) const 
         for (int d = 0; d < 3; ++d) {
             c0[d] = cell_coordinate(lo[d] - r, r);
             c1[d] = cell_coordinate(hi[d] + r, r);
+            clamp_cell_range(c0[d], c1[d]);
         }
         for (std::int64_t x = c0[0]; x <= c1[0]; ++x)
             for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
                 for (std::int64_t z = c0[2]; z <= c1[2]; ++z) {
-                    const std::uint64_t* range = band.cells.find(pack_cell(x, y, z));
+                    const std::uint64_t* range = band.cells.find(pack_cell_key(x, y, z));
                     if (range == nullptr) continue;
                     const std::size_t end = *range & 0xffffffffU;
                     for (std::size_t k = *range >> 32; k < end; ++k) f(band, k);

@@ -3,24 +3,8 @@
 #include "stages/reconstruction.hpp"
 
 #include <algorithm>
-#include <string>
 
 namespace recur3d {
-namespace {
-
-constexpr std::int64_t kAxisLimit = std::int64_t{1} << 20;
-
-std::uint64_t axis_bits(double coordinate, double epsilon_m) {
-    const double v = std::floor(coordinate / epsilon_m);
-    if (!(v >= -static_cast<double>(kAxisLimit) && v < static_cast<double>(kAxisLimit)))
-        throw std::out_of_range("voxel_key: coordinate " + std::to_string(coordinate) +
-                                " m is beyond 2^20 voxels of " + std::to_string(epsilon_m) +
-                                " m from the origin");
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kAxisLimit);
-}
-
-}  // namespace
-
 double sigma_quantile(std::span<const double> sigmas, double q) {
     if (sigmas.empty()) return 0.0;
     std::vector<double> s(sigmas.begin(), sigmas.end());
@@ -38,11 +22,6 @@ double resolve_epsilon(const ReconstructionConfig& config,
                        double delta_m,
                        std::span<const double> sigmas) {
     return config.epsilon_m > 0.0 ? config.epsilon_m : default_epsilon(delta_m, sigmas);
-}
-
-std::uint64_t voxel_key(const Point3f& p, double epsilon_m) {
-    return (axis_bits(p.x(), epsilon_m) << 42) | (axis_bits(p.y(), epsilon_m) << 21) |
-           axis_bits(p.z(), epsilon_m);
 }
 
 Reconstruction reconstruct(const Alphabet& alphabet, const Model& model, double epsilon_m) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "stages/cell_key.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
@@ -45,9 +46,11 @@ struct Reconstruction {
     double epsilon_m = 0.0;           ///< voxel size used
 };
 
-/// Packed key of the ε-voxel holding p: floor(p/ε) per axis, 21 bits each. Throws
-/// std::out_of_range if a coordinate is beyond ±2^20 voxels of the origin.
-std::uint64_t voxel_key(const Point3f& p, double epsilon_m);
+/// Key of the ε-voxel holding p: cell_key(p, ε), floor(p/ε) per axis, 21 bits each. Throws
+/// std::out_of_range naming the coordinate if it is beyond ±2^20 voxels of the origin.
+inline std::uint64_t voxel_key(const Point3f& p, double epsilon_m) {
+    return cell_key(p, epsilon_m);
+}
 
 /// T·s rounded to float: the one way a word point is placed in the world (Eq. 2).
 inline Point3f place(const Eigen::Isometry3d& T, const Point3f& s) {
