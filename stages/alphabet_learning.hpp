@@ -15,7 +15,9 @@
 #include "stages/likelihood.hpp"
 #include "stages/model.hpp"
 #include "stages/reconstruction.hpp"
+#include "stages/sigma_bands.hpp"
 #include "stages/types.hpp"
+#include "stages/voxel_reconstruction.hpp"
 #include "stages/word_extraction.hpp"
 
 namespace recur3d {
@@ -55,13 +57,16 @@ struct LearnerSettings {
     LikelihoodConfig likelihood;  ///< σ, floor and criterion
 };
 
-/// Holds the alphabet A, the model (best word per feature), the ε-voxel grid of R̂ with every
-/// contributing word point, the fixed-point weight sum Q_i of every data point and the sorted
-/// excesses u_i that give ln L for any M in O(log N). Evaluates A ∪ {c} incrementally: only
-/// features whose best word becomes c change instance, only the voxels their points fall in
-/// can change representative, only data points within window·σ_i of a changed representative
-/// change Q_i. Q is exact (integer), so incremental and full results agree bit for bit in Q and
-/// R̂ and to rounding (~1e-15 relative) in ln L.
+/// The learning state machine over its parts (sec. III, docs/learning.md): learning (evaluate /
+/// accept candidates) → optional pose refinement (set_instance_poses) → instance reduction
+/// (evaluate_removal / remove_instance); once refined or reduced it accepts no more candidates.
+/// It holds the alphabet A, the assignment (best word per feature) and the model, R̂ as a
+/// VoxelReconstruction, the σ-band index (SigmaBands), the fixed-point weight sum Q_i of every
+/// data point and the sorted excesses u_i that give ln L for any M in O(log N). Evaluates
+/// A ∪ {c} incrementally: only features whose best word becomes c change instance, only the
+/// voxels their points fall in can change representative, only data points within window·σ_i
+/// of a moved representative change Q_i. Q is exact (integer), so incremental and full results
+/// agree bit for bit in Q and R̂ and to rounding (~1e-15 relative) in ln L.
 /// Keeps a reference to `features`: it must outlive the learner, unchanged.
 class AlphabetLearner {
 public:
@@ -74,48 +79,41 @@ public:
     /// The criterion of the current state (the same formula evaluate() uses).
     BicTerms current() const;
 
+    // Learning.
     /// BIC terms of A ∪ {c} for each candidate feature c, slot i for candidate i; parallel over
     /// candidates, state unchanged. Throws std::logic_error after instance removals or
     /// set_instance_poses.
     std::vector<BicTerms> evaluate(std::span<const std::uint32_t> candidate_features) const;
-
     /// The same for one candidate by full recomputation (assign_words, reconstruct,
     /// neighbour_weights): the slow reference for tests and the benchmark.
     BicTerms evaluate_from_scratch(std::uint32_t candidate_feature) const;
-
     /// Adds the word of feature c to the alphabet and updates the state; returns current().
     BicTerms accept(std::uint32_t candidate_feature);
-
     /// Rebuilds assignment, R̂, Q and the excess table from scratch and returns the terms
     /// computed by the independent full path (kd-tree weights, deterministic reduction).
     BicTerms full_recompute();
 
+    // Pose refinement.
+    /// Places every instance at poses[f] instead of its feature's frame (one pose per feature,
+    /// those without an instance ignored) and rebuilds the state; returns current(). After this
+    /// the learner accepts no more candidates: a candidate's word would need its own fitted poses.
+    BicTerms set_instance_poses(std::vector<Eigen::Isometry3d> poses);
+
+    // Instance reduction.
     /// What removing the instance of `feature` would give (state unchanged).
     struct RemovalEffect {
         double log_likelihood = 0.0;          ///< ln L after removal, M updated
         double log_likelihood_fixed_m = 0.0;  ///< ln L after removal with M held at its value now
         std::size_t reconstruction_size = 0;  ///< M after removal
     };
-    /// Requires has_instance(feature).
+    /// Requires instance_word(feature) != kNoWord.
     RemovalEffect evaluate_removal(std::uint32_t feature) const;
     /// Removes the instance of `feature` from the model (the alphabet stays); returns current().
     BicTerms remove_instance(std::uint32_t feature);
 
-    /// Places every instance at poses[f] instead of its feature's frame (pose refinement;
-    /// one pose per feature, those without an instance ignored) and rebuilds the state; returns
-    /// current(). After this the learner accepts no more candidates: a candidate's word would
-    /// need its own fitted poses.
-    BicTerms set_instance_poses(std::vector<Eigen::Isometry3d> poses);
-    /// Where feature f's instance is placed: its frame, or the pose set_instance_poses gave.
-    const Eigen::Isometry3d& instance_pose(std::uint32_t feature) const {
-        return poses_.empty() ? features_[feature].T_world_feature : poses_[feature];
-    }
-
-    /// Whether feature f currently has an instance.
-    bool has_instance(std::uint32_t feature) const { return instance_word_[feature] != kNoWord; }
-    /// Word of feature f's instance, kNoWord if none.
+    // Read-only views of the state.
+    /// Word of feature f's instance, kNoWord if it has none.
     std::uint32_t instance_word(std::uint32_t feature) const { return instance_word_[feature]; }
-
     /// The alphabet A.
     const Alphabet& alphabet() const { return alphabet_; }
     /// Features whose words were accepted, in order (replaying them rebuilds the state).
@@ -123,64 +121,47 @@ public:
     /// The model: one instance per feature with an instance, in feature order.
     Model model() const;
     /// R̂ in ascending voxel-key order (equal to reconstruct(alphabet(), model(), epsilon_m())).
-    Reconstruction reconstruction() const;
+    Reconstruction reconstruction() const { return grid_.reconstruction(); }
+    /// ε used for R̂, metres.
+    double epsilon_m() const { return grid_.epsilon_m(); }
+    /// Q_i of every data point (fixed point, 2^−40 units).
+    std::span<const std::int64_t> weights() const { return q_; }
+    /// How many data points R̂ reaches.
+    struct Coverage {
+        std::size_t covered = 0;    ///< data points with some R̂ point within window·σ_i
+        std::size_t explained = 0;  ///< data points whose P(d_i|R̂) is above the floor
+    };
+    /// The coverage of the current state (for the reduction report).
+    Coverage coverage() const;
+
+    // The inputs, as the learner holds them.
     /// The data set's points.
     const DataCloud& cloud() const { return cloud_; }
     /// σ_i of every data point (DataCloud order).
     std::span<const double> sigmas() const { return sigmas_; }
-    /// Q_i of every data point (fixed point, 2^−40 units).
-    std::span<const std::int64_t> weights() const { return q_; }
-    /// ε used for R̂, metres.
-    double epsilon_m() const { return epsilon_; }
     /// The features the learner was built on.
     const std::vector<Feature>& features() const { return features_; }
-    /// Data points with some R̂ point within window·σ_i.
-    std::size_t covered_points() const;
-    /// Data points whose P(d_i|R̂) is above the floor.
-    std::size_t explained_points() const;
 
 private:
-    struct Change {
-        std::uint32_t feature;
-        std::uint32_t new_word;  // kNoWord = remove; alphabet size = the candidate
-    };
-    struct Entry {
-        std::uint64_t order;  // block_order(voxel): sorts voxels block by block
-        std::uint64_t voxel;
-        std::uint64_t key;
-        Point3f position;
-        std::uint32_t word;
-        bool add;
-    };
-    struct Group {
-        std::size_t begin, mid, end;  // [begin, mid) removed keys, [mid, end) added keys
-        std::uint32_t slot;           // kNoWord if the voxel does not exist yet
-        bool has_rep;
-        std::uint64_t rep_key;
-        Point3f rep_position;
-        std::uint32_t rep_word;
-    };
     struct Delta {
-        std::vector<Change> changes;
-        std::vector<Entry> entries;
-        std::vector<Group> groups;
+        std::vector<InstanceChange> changes;
+        VoxelReconstruction::Delta voxels;
         std::vector<std::pair<std::uint32_t, std::int64_t>> dq;  // (data point, ΔQ ≠ 0)
-        std::int64_t delta_m = 0;
         std::int64_t delta_instances = 0;
     };
-    struct Voxel {
-        std::vector<std::uint64_t> keys;  // contributors, ascending; front() is the representative
-        Point3f rep = Point3f::Zero();
-        std::uint32_t word = kNoWord;
-    };
 
-    const Word& word_of(std::uint32_t id, const Word* candidate) const;
-    std::uint64_t block_order(std::uint64_t voxel) const;
-    Delta compute_delta(std::vector<Change> changes, const Word* candidate) const;
+    InstanceSet instances() const { return {alphabet_, features_, instance_word_, poses_}; }
+    /// M after a delta.
+    std::size_t size_after(const Delta& d) const {
+        return static_cast<std::size_t>(static_cast<std::int64_t>(grid_.size()) +
+                                        d.voxels.size_change());
+    }
+    Delta compute_delta(std::vector<InstanceChange> changes, const Word* candidate) const;
     double log_likelihood_at(std::size_t m,
                              std::span<const std::pair<std::uint32_t, std::int64_t>> dq) const;
     Word make_word(std::uint32_t feature) const;
-    std::vector<Change> candidate_changes(const Word& word, std::vector<double>* distances) const;
+    std::vector<InstanceChange> candidate_changes(const Word& word,
+                                                  std::vector<double>* distances) const;
     void apply(const Delta& delta);
     void rebuild_excess_table();
     void update_excess_table(std::span<const std::pair<std::uint32_t, std::int64_t>> dq,
@@ -188,48 +169,30 @@ private:
     /// Throws std::logic_error once instances were removed or poses refined: no more candidates.
     void require_still_learning() const;
 
+    // Inputs.
     const std::vector<Feature>& features_;
     LearnerSettings settings_;
     DataCloud cloud_;
     std::vector<double> sigmas_;
     LikelihoodConstants constants_;
     SigmaBands bands_;
-    double epsilon_ = 0.0;
-    int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the ΔQ searches
 
+    // The alphabet and the assignment (best word per feature).
     Alphabet alphabet_;
     std::vector<std::uint32_t> accepted_;
     std::size_t word_points_ = 0;
     std::vector<std::uint32_t> best_word_;
     std::vector<double> best_d2_;
+
+    // The model: the instance of each feature, removals and poses.
     std::vector<std::uint32_t> instance_word_;
     std::vector<std::uint8_t> removed_;
     bool any_removed_ = false;
     std::vector<Eigen::Isometry3d> poses_;  // empty: every instance at its feature's frame
     std::size_t instances_ = 0;
 
-    /// Open-addressing voxel key → slot map (std::unordered_map was a third of compute_delta).
-    class VoxelMap {
-    public:
-        std::uint32_t find(std::uint64_t key) const;
-        void insert(std::uint64_t key, std::uint32_t slot);
-        void clear();
-        template <class F>
-        void for_each(F&& f) const {
-            for (std::size_t i = 0; i < keys_.size(); ++i)
-                if (keys_[i] != kEmpty) f(keys_[i], slots_[i]);
-        }
-
-    private:
-        static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // voxel keys use 63 bits
-        std::vector<std::uint64_t> keys_;
-        std::vector<std::uint32_t> slots_;
-        std::size_t size_ = 0;
-    };
-    VoxelMap voxel_index_;
-    std::vector<Voxel> voxels_;
-    std::size_t occupied_ = 0;  // M = |R̂|
-
+    // R̂ and the likelihood state.
+    VoxelReconstruction grid_;
     std::vector<std::int64_t> q_;
     ExcessTable excess_;  // u_i = ln Q_i + c0 of the points with Q_i > 0
 };

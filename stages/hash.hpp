@@ -7,7 +7,7 @@
 namespace recur3d {
 
 /// The splitmix64 finaliser: a cheap, well-mixed 64-bit hash of a key, for the open-addressing
-/// tables of the learner (voxels) and of the likelihood (σ-band cells).
+/// tables of the voxel grid (voxel_reconstruction) and of the σ-band index (sigma_bands).
 inline std::uint64_t mix64(std::uint64_t x) {
     x ^= x >> 30;
     x *= 0xbf58476d1ce4e5b9ULL;

@@ -15,8 +15,9 @@ ReductionReport reduce_instances(AlphabetLearner& learner,
     const BicTerms before = learner.current();
     report.instances_before = before.instances;
     report.reconstruction_before = before.reconstruction_size;
-    report.covered_before = learner.covered_points();
-    report.explained_before = learner.explained_points();
+    const AlphabetLearner::Coverage coverage_before = learner.coverage();
+    report.covered_before = coverage_before.covered;
+    report.explained_before = coverage_before.explained;
     report.log_likelihood_before = before.log_likelihood;
     report.bic_before = before.bic;
 
@@ -52,8 +53,9 @@ ReductionReport reduce_instances(AlphabetLearner& learner,
     const BicTerms after = learner.current();
     report.instances_after = after.instances;
     report.reconstruction_after = after.reconstruction_size;
-    report.covered_after = learner.covered_points();
-    report.explained_after = learner.explained_points();
+    const AlphabetLearner::Coverage coverage_after = learner.coverage();
+    report.covered_after = coverage_after.covered;
+    report.explained_after = coverage_after.explained;
     report.log_likelihood_after = after.log_likelihood;
     report.bic_after = after.bic;
     return report;

@@ -7,10 +7,8 @@
 #include <limits>
 #include <span>
 #include <string>
-#include <utility>
 #include <vector>
 
-#include "stages/knn.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
@@ -79,85 +77,6 @@ LikelihoodConstants likelihood_constants(std::span<const double> sigmas,
 inline double point_excess(std::int64_t q, double c0) {
     return q > 0 ? std::log(static_cast<double>(q)) + c0 : -std::numeric_limits<double>::infinity();
 }
-
-/// A reconstructed point that leaves R̂ (no `to`), joins it (no `from`) or moves.
-struct RepresentativeMove {
-    Point3f from = Point3f::Zero();  ///< old position, world frame, metres
-    Point3f to = Point3f::Zero();    ///< new position
-    bool has_from = false;           ///< whether there was an old point
-    bool has_to = false;             ///< whether there is a new point
-};
-
-/// Data points grouped into bands of similar σ, each band bucketed in a uniform grid whose cell
-/// edge is the band's search radius, to find the data points within window·σ_i of a
-/// reconstructed point without searching the largest σ everywhere. A query scans the (at most
-/// 2×2×2) cells that its ball overlaps: no tree descent, no allocation, no sort.
-class SigmaBands {
-public:
-    SigmaBands(const PointCloud& points, std::span<const double> sigmas, double window);
-
-    /// Appends (data index, sign·quantized_weight) for every data point i with
-    /// ||d_i − r|| ≤ window·σ_i, in (band, cell, index) order.
-    void gather(const Point3f& r,
-                std::int64_t sign,
-                std::vector<std::pair<std::uint32_t, std::int64_t>>& out) const;
-
-    /// One search for a representative that moves from `from` to `to` (either may be absent):
-    /// appends (data index, w(to) − w(from)) for every data point whose weight changes.
-    void gather_move(const Point3f* from,
-                     const Point3f* to,
-                     std::vector<std::pair<std::uint32_t, std::int64_t>>& out) const;
-
-    /// For moves that lie close together (their points span a small box, e.g. one block of a few
-    /// ε-voxels): appends (data index, Σ_moves w(to) − w(from)) for every data point whose
-    /// weight sum changes, in (band, cell, index) order. The points near the box are collected
-    /// once into `scratch` and tested against every move, instead of one search per move.
-    void gather_moves(std::span<const RepresentativeMove> moves,
-                      std::vector<std::pair<std::uint32_t, std::int64_t>>& out) const;
-
-    /// The smallest search radius of any band (window·σ_min, slightly enlarged), metres.
-    double finest_radius() const { return bands_.empty() ? 0.0 : bands_.front().radius; }
-
-private:
-    /// Open-addressing map from a packed cell key to a 64-bit value (load at most 1/2), with a
-    /// one-bit-per-slot presence filter: most cells a query box touches are empty, and the
-    /// filter (small enough to stay in cache) rejects them without touching the table.
-    class CellMap {
-    public:
-        /// Sized for `expected` keys; more may be inserted.
-        explicit CellMap(std::size_t expected = 0);
-        /// The value of `key`, inserted as 0 if absent.
-        std::uint64_t& operator[](std::uint64_t key);
-        /// The value of `key`, nullptr if absent.
-        const std::uint64_t* find(std::uint64_t key) const;
-
-    private:
-        static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // cell keys use 63 bits
-        std::vector<std::uint64_t> keys_;
-        std::vector<std::uint64_t> values_;
-        std::vector<std::uint64_t> filter_;  // bit (hash >> 32) mod (64·size) set for every key
-        std::size_t size_ = 0;
-    };
-    struct Band {
-        PointCloud points;                 // in cell order
-        std::vector<std::uint32_t> index;  // data index of each band point
-        std::vector<double> sigma;
-        double max_sigma = 0.0;
-        double radius = 0.0;  // search radius = cell edge, metres
-        CellMap cells;        // cell → (begin << 32) | end in the arrays above
-    };
-    /// Calls f(band, k) for every band point that can be within the band's radius of the box
-    /// [min(a, b), max(a, b)] (a superset of the window pairs; f applies the exact test).
-    template <class F>
-    void for_each_near(const Point3f& a, const Point3f& b, F&& f) const;
-
-    std::vector<Band> bands_;
-    double window_;
-    // Which bands have points within reach of a coarse cell (its own and the 26 around it): a
-    // query searches only those, usually one or two of them.
-    double coarse_size_ = 1.0;
-    CellMap band_mask_;
-};
 
 /// Q_i = Σ_{r ∈ R̂} quantized_weight(d_i, r, σ_i) for every data point (parallel over points,
 /// exact integer sums: independent of thread count).

@@ -62,6 +62,15 @@ inline std::uint64_t contributor_key(std::uint32_t feature, std::uint32_t point)
     return (static_cast<std::uint64_t>(feature) << 32) | point;
 }
 
+/// A point of R̂ that leaves it (no `to`), joins it (no `from`) or moves: one voxel's
+/// representative before and after a change of the model.
+struct RepresentativeMove {
+    Point3f from = Point3f::Zero();  ///< old position, world frame, metres
+    Point3f to = Point3f::Zero();    ///< new position
+    bool has_from = false;           ///< whether there was an old point
+    bool has_to = false;             ///< whether there is a new point
+};
+
 /// R = ∪ T_j·s_idj (Eq. 2) sparsified to R̂ (Eq. 3) by an ε-voxel grid: of the points falling
 /// in one voxel, the one with the smallest (Instance::feature, word point index, instance
 /// index) is kept, so R̂ depends only on the set of placed points, not on their order.

@@ -53,7 +53,7 @@ TEST_F(ReductionTest, RemovalEffectEqualsFullRecomputation) {
         0, static_cast<std::uint32_t>(features_.size() - 1));
     for (int trial = 0; trial < 12; ++trial) {
         const std::uint32_t f = u(rng);
-        if (!l->has_instance(f)) continue;
+        if (l->instance_word(f) == kNoWord) continue;
         const auto effect = l->evaluate_removal(f);
         Model m = l->model();
         std::erase_if(m.instances, [&](const Instance& i) { return i.feature == f; });

@@ -115,27 +115,6 @@ TEST(Likelihood, MatchesBruteForceOnRandomClouds) {
     }
 }
 
-TEST(Likelihood, SigmaBandsFindExactlyTheWindowPairs) {
-    const RandomCase rc = random_case(7, 3000, 200);
-    LikelihoodConfig c;
-    const auto sig = compute_sigmas(rc.data, c);
-    PointCloud all;
-    for (const auto& s : rc.data.scans) all.insert(all.end(), s.points.begin(), s.points.end());
-    const SigmaBands bands(all, sig, c.window_sigmas);
-    std::vector<std::int64_t> q(all.size(), 0);
-    for (const auto& r : rc.rhat) {
-        std::vector<std::pair<std::uint32_t, std::int64_t>> out;
-        bands.gather(r, 1, out);
-        for (const auto& [i, w] : out) q[i] += w;
-    }
-    std::vector<std::int64_t> brute(all.size(), 0);
-    for (std::size_t i = 0; i < all.size(); ++i)
-        for (const auto& r : rc.rhat)
-            brute[i] += quantized_weight(all[i], r, sig[i], c.window_sigmas);
-    EXPECT_EQ(q, brute);
-    EXPECT_EQ(neighbour_weights(all, sig, rc.rhat, c.window_sigmas), brute);
-}
-
 TEST(Likelihood, FloorKeepsEmptyReconstructionFinite) {
     const RandomCase rc = random_case(4, 500, 0);
     LikelihoodConfig c;

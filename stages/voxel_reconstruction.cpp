@@ -1,0 +1,324 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "stages/voxel_reconstruction.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "stages/cell_key.hpp"
+#include "stages/hash.hpp"
+
+namespace recur3d {
+namespace {
+
+std::uint32_t key_feature(std::uint64_t key) { return static_cast<std::uint32_t>(key >> 32); }
+std::uint32_t key_point(std::uint64_t key) { return static_cast<std::uint32_t>(key & 0xffffffffU); }
+
+const Word& word_of(const InstanceSet& instances, std::uint32_t id, const Word* candidate) {
+    return id < instances.alphabet.words.size() ? instances.alphabet.words[id] : *candidate;
+}
+
+}  // namespace
+
+std::uint32_t VoxelReconstruction::VoxelMap::find(std::uint64_t key) const {
+    if (keys_.empty()) return kNoWord;
+    const std::size_t mask = keys_.size() - 1;
+    for (std::size_t i = mix64(key) & mask;; i = (i + 1) & mask) {
+        if (keys_[i] == key) return slots_[i];
+        if (keys_[i] == kEmpty) return kNoWord;
+    }
+}
+
+void VoxelReconstruction::VoxelMap::insert(std::uint64_t key, std::uint32_t slot) {
+    if (2 * (size_ + 1) > keys_.size()) {  // keep the load at most 1/2
+        std::vector<std::uint64_t> old_keys(std::max<std::size_t>(64, 2 * keys_.size()), kEmpty);
+        std::vector<std::uint32_t> old_slots(old_keys.size(), kNoWord);
+        old_keys.swap(keys_);
+        old_slots.swap(slots_);
+        size_ = 0;
+        for (std::size_t i = 0; i < old_keys.size(); ++i)
+            if (old_keys[i] != kEmpty) insert(old_keys[i], old_slots[i]);
+    }
+    const std::size_t mask = keys_.size() - 1;
+    std::size_t i = mix64(key) & mask;
+    while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask;
+    if (keys_[i] == kEmpty) ++size_;
+    keys_[i] = key;
+    slots_[i] = slot;
+}
+
+void VoxelReconstruction::VoxelMap::clear() {
+    keys_.clear();
+    slots_.clear();
+    size_ = 0;
+}
+
+VoxelReconstruction::VoxelReconstruction(double epsilon_m, double max_block_m)
+    : epsilon_(epsilon_m) {
+    while (block_bits_ < 8 && std::ldexp(epsilon_, block_bits_ + 1) <= max_block_m) ++block_bits_;
+}
+
+// The voxel key (x, y, z with 21 bits each) with its bits regrouped as (x, y, z >> b)(x, y, z low b
+// bits): a bijection, so sorting by it keeps each voxel's entries together and puts the voxels of
+// one block of 2^b × 2^b × 2^b next to each other.
+std::uint64_t VoxelReconstruction::block_order(std::uint64_t voxel) const {
+    const int b = block_bits_;
+    const std::uint64_t axis = (std::uint64_t{1} << kCellAxisBits) - 1;
+    const std::uint64_t low = (std::uint64_t{1} << b) - 1;
+    const std::uint64_t x = (voxel >> (2 * kCellAxisBits)) & axis;
+    const std::uint64_t y = (voxel >> kCellAxisBits) & axis, z = voxel & axis;
+    const int hb = kCellAxisBits - b;
+    const std::uint64_t high = (((x >> b) << hb | (y >> b)) << hb) | (z >> b);
+    return (high << (3 * b)) | ((x & low) << (2 * b)) | ((y & low) << b) | (z & low);
+}
+
+VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
+    std::span<const InstanceChange> changes,
+    const InstanceSet& instances,
+    const Word* candidate) const {
+    using Entry = Delta::Entry;
+    using Group = Delta::Group;
+    Delta delta;
+    // 1. The word points that leave and join voxels.
+    std::vector<std::size_t> offset(changes.size() + 1, 0);
+    for (std::size_t c = 0; c < changes.size(); ++c) {
+        const InstanceChange& ch = changes[c];
+        const std::uint32_t old_word = instances.word[ch.feature];
+        std::size_t n = 0;
+        if (old_word != kNoWord) n += instances.alphabet.words[old_word].points.size();
+        if (ch.new_word != kNoWord) n += word_of(instances, ch.new_word, candidate).points.size();
+        offset[c + 1] = offset[c] + n;
+    }
+    delta.entries_.resize(offset.back());
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, changes.size(), 16),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t c = r.begin(); c != r.end(); ++c) {
+                const InstanceChange& ch = changes[c];
+                const Eigen::Isometry3d& T = instances.pose(ch.feature);
+                std::size_t e = offset[c];
+                const auto emit = [&](std::uint32_t word_id, bool add) {
+                    const Word& w = word_of(instances, word_id, candidate);
+                    for (std::size_t p = 0; p < w.points.size(); ++p) {
+                        const Point3f pos = place(T, w.points[p]);
+                        const std::uint64_t voxel = voxel_key(pos, epsilon_);
+                        delta.entries_[e++] = {
+                            block_order(voxel),
+                            voxel,
+                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)),
+                            pos,
+                            word_id,
+                            add};
+                    }
+                };
+                if (instances.word[ch.feature] != kNoWord) emit(instances.word[ch.feature], false);
+                if (ch.new_word != kNoWord) emit(ch.new_word, true);
+            }
+        });
+    // A total order, so the parallel sort gives the same sequence whatever the thread count.
+    tbb::parallel_sort(delta.entries_.begin(), delta.entries_.end(),
+                       [](const Entry& a, const Entry& b) {
+                           if (a.order != b.order) return a.order < b.order;
+                           if (a.add != b.add) return b.add;
+                           return a.key < b.key;
+                       });
+
+    // 2. Per touched voxel: the new representative (smallest remaining contributor key). Chunks
+    // of whole voxels run in parallel; their outputs are joined in chunk order.
+    struct Moved {  // a representative that leaves, joins or moves within one voxel
+        RepresentativeMove move;
+        std::uint64_t block;
+    };
+    const std::vector<Entry>& entries = delta.entries_;
+    std::vector<std::size_t> cuts{0};
+    const std::size_t n_entries = entries.size();
+    const std::size_t chunk = std::max<std::size_t>(4096, n_entries / 64 + 1);
+    while (cuts.back() < n_entries) {
+        std::size_t c = std::min(n_entries, cuts.back() + chunk);
+        while (c < n_entries && entries[c].voxel == entries[c - 1].voxel) ++c;
+        cuts.push_back(c);
+    }
+    const std::size_t n_chunks = cuts.size() - 1;
+    std::vector<std::vector<Group>> chunk_groups(n_chunks);
+    std::vector<std::vector<Moved>> chunk_moved(n_chunks);
+    std::vector<std::int64_t> chunk_dm(n_chunks, 0);
+    tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t ci) {
+        const std::vector<std::uint64_t> no_keys;
+        auto& groups = chunk_groups[ci];
+        auto& moved = chunk_moved[ci];
+        for (std::size_t b = cuts[ci]; b < cuts[ci + 1];) {
+            std::size_t e = b;
+            while (e < cuts[ci + 1] && entries[e].voxel == entries[b].voxel) ++e;
+            std::size_t mid = b;
+            while (mid < e && !entries[mid].add) ++mid;
+            Group g{b, mid, e, kNoWord, false, 0, Point3f::Zero(), kNoWord};
+            g.slot = index_.find(entries[b].voxel);
+            const Voxel* vox = g.slot != kNoWord ? &voxels_[g.slot] : nullptr;
+            const std::vector<std::uint64_t>& old_keys = vox != nullptr ? vox->keys : no_keys;
+            // The first old key that is not removed (both lists ascending).
+            std::size_t oi = 0;
+            std::size_t ri = b;
+            while (oi < old_keys.size()) {
+                while (ri < mid && entries[ri].key < old_keys[oi]) ++ri;
+                if (ri < mid && entries[ri].key == old_keys[oi]) {
+                    ++oi;
+                    ++ri;
+                } else {
+                    break;
+                }
+            }
+            bool from_add = false;
+            if (oi < old_keys.size() && (mid == e || old_keys[oi] < entries[mid].key)) {
+                g.has_rep = true;
+                g.rep_key = old_keys[oi];
+                if (oi == 0) {
+                    g.rep_position = vox->rep;
+                    g.rep_word = vox->word;
+                } else {  // an unchanged feature's point becomes the representative
+                    const std::uint32_t f = key_feature(g.rep_key);
+                    g.rep_word = instances.word[f];
+                    g.rep_position =
+                        place(instances.pose(f),
+                              instances.alphabet.words[g.rep_word].points[key_point(g.rep_key)]);
+                }
+            } else if (mid < e) {
+                g.has_rep = true;
+                from_add = true;
+                g.rep_key = entries[mid].key;
+                g.rep_position = entries[mid].position;
+                g.rep_word = entries[mid].word;
+            }
+            const bool old_has = !old_keys.empty();
+            // A representative taken from the added points may sit elsewhere even with the old
+            // key (same feature, new word), so it always counts as moved.
+            const bool changed =
+                old_has != g.has_rep || (old_has && (old_keys.front() != g.rep_key || from_add));
+            if (changed)
+                moved.push_back(
+                    {{old_has ? vox->rep : Point3f::Zero(), g.rep_position, old_has, g.has_rep},
+                     entries[b].order >> (3 * block_bits_)});
+            chunk_dm[ci] += (g.has_rep ? 1 : 0) - (old_has ? 1 : 0);
+            groups.push_back(g);
+            b = e;
+        }
+    });
+    // Joined with exact reservations, each chunk freed once copied, so the peak is not twice the
+    // groups of a candidate that touches most voxels. The moves of one block are contiguous (the
+    // sort order), so the blocks are the runs of equal `block`.
+    std::size_t n_groups = 0, n_moved = 0;
+    for (std::size_t ci = 0; ci < n_chunks; ++ci) {
+        n_groups += chunk_groups[ci].size();
+        n_moved += chunk_moved[ci].size();
+    }
+    delta.groups_.reserve(n_groups);
+    delta.moves_.reserve(n_moved);
+    std::uint64_t last_block = 0;
+    for (std::size_t ci = 0; ci < n_chunks; ++ci) {
+        delta.groups_.insert(delta.groups_.end(), chunk_groups[ci].begin(), chunk_groups[ci].end());
+        for (const Moved& m : chunk_moved[ci]) {
+            if (!delta.moves_.empty() && m.block != last_block)
+                delta.block_starts_.push_back(delta.moves_.size());
+            delta.moves_.push_back(m.move);
+            last_block = m.block;
+        }
+        std::vector<Group>().swap(chunk_groups[ci]);
+        std::vector<Moved>().swap(chunk_moved[ci]);
+        delta.size_change_ += chunk_dm[ci];
+    }
+    if (!delta.moves_.empty()) delta.block_starts_.push_back(delta.moves_.size());
+    return delta;
+}
+
+void VoxelReconstruction::apply(const Delta& delta) {
+    for (const Delta::Group& g : delta.groups_) {
+        std::uint32_t slot = g.slot;
+        if (slot == kNoWord) {
+            slot = static_cast<std::uint32_t>(voxels_.size());
+            voxels_.emplace_back();
+            index_.insert(delta.entries_[g.begin].voxel, slot);
+        }
+        Voxel& v = voxels_[slot];
+        std::vector<std::uint64_t> kept;
+        kept.reserve(v.keys.size() + (g.end - g.mid));
+        std::size_t ri = g.begin;
+        for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
+            while (ri < g.mid && delta.entries_[ri].key < k) ++ri;
+            if (ri < g.mid && delta.entries_[ri].key == k) {
+                ++ri;
+                continue;
+            }
+            kept.push_back(k);
+        }
+        const std::size_t n_kept = kept.size();
+        for (std::size_t a = g.mid; a < g.end; ++a) kept.push_back(delta.entries_[a].key);
+        std::inplace_merge(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(n_kept),
+                           kept.end());
+        v.keys = std::move(kept);
+        v.rep = g.rep_position;
+        v.word = g.has_rep ? g.rep_word : kNoWord;
+    }
+    occupied_ = static_cast<std::size_t>(static_cast<std::int64_t>(occupied_) + delta.size_change_);
+}
+
+PointCloud VoxelReconstruction::rebuild(const InstanceSet& instances) {
+    struct Item {
+        std::uint64_t voxel;
+        std::uint64_t key;
+    };
+    std::vector<Item> items;
+    for (std::size_t f = 0; f < instances.word.size(); ++f) {
+        const std::uint32_t w = instances.word[f];
+        if (w == kNoWord) continue;
+        const auto& pts = instances.alphabet.words[w].points;
+        for (std::size_t p = 0; p < pts.size(); ++p)
+            items.push_back(
+                {voxel_key(place(instances.pose(static_cast<std::uint32_t>(f)), pts[p]), epsilon_),
+                 contributor_key(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(p))});
+    }
+    tbb::parallel_sort(items.begin(), items.end(), [](const Item& x, const Item& y) {
+        return x.voxel != y.voxel ? x.voxel < y.voxel : x.key < y.key;
+    });
+    index_.clear();
+    voxels_.clear();
+    PointCloud reps;
+    for (std::size_t b = 0; b < items.size();) {
+        Voxel v;
+        std::size_t e = b;
+        while (e < items.size() && items[e].voxel == items[b].voxel)
+            v.keys.push_back(items[e++].key);
+        const std::uint32_t f = key_feature(v.keys.front());
+        v.word = instances.word[f];
+        v.rep = place(instances.pose(f),
+                      instances.alphabet.words[v.word].points[key_point(v.keys.front())]);
+        reps.push_back(v.rep);
+        index_.insert(items[b].voxel, static_cast<std::uint32_t>(voxels_.size()));
+        voxels_.push_back(std::move(v));
+        b = e;
+    }
+    occupied_ = voxels_.size();
+    return reps;
+}
+
+Reconstruction VoxelReconstruction::reconstruction() const {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
+    order.reserve(occupied_);
+    index_.for_each([&](std::uint64_t key, std::uint32_t slot) {
+        if (!voxels_[slot].keys.empty()) order.emplace_back(key, slot);
+    });
+    std::sort(order.begin(), order.end());
+    Reconstruction r;
+    r.epsilon_m = epsilon_;
+    r.points.reserve(order.size());
+    r.word.reserve(order.size());
+    for (const auto& [key, slot] : order) {
+        r.points.push_back(voxels_[slot].rep);
+        r.word.push_back(voxels_[slot].word);
+    }
+    return r;
+}
+
+}  // namespace recur3d

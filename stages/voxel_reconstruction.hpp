@@ -1,0 +1,139 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "stages/model.hpp"
+#include "stages/reconstruction.hpp"
+#include "stages/types.hpp"
+
+namespace recur3d {
+
+/// One feature's instance takes another word: `new_word`, or none (kNoWord: it is removed).
+struct InstanceChange {
+    std::uint32_t feature;   ///< feature index
+    std::uint32_t new_word;  ///< word id; alphabet size = the candidate word; kNoWord = remove
+};
+
+/// The instances R̂ is made of (Eq. 2), as the voxel grid reads them: the word of each feature's
+/// instance and its pose. A view: the owner (the learner) keeps the arrays alive and unchanged
+/// while it is used.
+struct InstanceSet {
+    const Alphabet& alphabet;                  ///< the words
+    const std::vector<Feature>& features;      ///< their frames place the instances by default
+    std::span<const std::uint32_t> word;       ///< word of each feature's instance, kNoWord = none
+    std::span<const Eigen::Isometry3d> poses;  ///< pose of each feature's instance; empty = frames
+
+    /// Where feature f's instance is placed.
+    const Eigen::Isometry3d& pose(std::uint32_t f) const {
+        return poses.empty() ? features[f].T_world_feature : poses[f];
+    }
+};
+
+/// R̂ as an ε-voxel grid that follows changes of the model (DESIGN.md stage 8, Eq. 3): each
+/// occupied voxel keeps the contributor keys (feature, word point) of every word point in it, in
+/// ascending order, and its representative is the point of the smallest key, so the grid equals
+/// reconstruct() of the same model whatever the order of the changes. compute_delta gives what
+/// a set of instance changes would do (the contributors that leave and join voxels, the new
+/// representatives and the representatives that move) without changing the grid; apply commits
+/// it. Knows nothing about the likelihood: the moves are its output.
+class VoxelReconstruction {
+public:
+    /// An empty grid of voxel size epsilon_m (metres, > 0). Moved representatives are reported
+    /// in blocks of 2^b × 2^b × 2^b voxels, b the largest in 0..8 with 2^b·ε ≤ max_block_m (one
+    /// ΔQ search per block).
+    VoxelReconstruction(double epsilon_m = 1.0, double max_block_m = 0.0);
+
+    /// What a set of instance changes does to the grid; made by compute_delta, read by apply.
+    class Delta {
+    public:
+        /// The representatives that leave, join or move, block by block.
+        std::span<const RepresentativeMove> moves() const { return moves_; }
+        /// Where each block of moves starts in moves(), then moves().size() (ascending).
+        std::span<const std::size_t> block_starts() const { return block_starts_; }
+        /// Change of M = |R̂|.
+        std::int64_t size_change() const { return size_change_; }
+
+    private:
+        friend class VoxelReconstruction;
+        struct Entry {            // a word point that leaves (add = false) or joins a voxel
+            std::uint64_t order;  // block_order(voxel): sorts voxels block by block
+            std::uint64_t voxel;
+            std::uint64_t key;  // contributor_key(feature, word point)
+            Point3f position;
+            std::uint32_t word;
+            bool add;
+        };
+        struct Group {                    // one touched voxel
+            std::size_t begin, mid, end;  // [begin, mid) removed keys, [mid, end) added keys
+            std::uint32_t slot;           // kNoWord if the voxel does not exist yet
+            bool has_rep;
+            std::uint64_t rep_key;
+            Point3f rep_position;
+            std::uint32_t rep_word;
+        };
+        std::vector<Entry> entries_;
+        std::vector<Group> groups_;
+        std::vector<RepresentativeMove> moves_;
+        std::vector<std::size_t> block_starts_{0};
+        std::int64_t size_change_ = 0;
+    };
+
+    /// The delta of `changes` (distinct features) applied to `instances`, the model the grid
+    /// holds now; `candidate` is the word of id instances.alphabet.words.size(), if a change
+    /// uses it. Parallel; the result does not depend on the thread count. The grid is unchanged.
+    Delta compute_delta(std::span<const InstanceChange> changes,
+                        const InstanceSet& instances,
+                        const Word* candidate) const;
+    /// Commits a delta made by compute_delta on the current grid.
+    void apply(const Delta& delta);
+    /// Rebuilds the grid from every word point of `instances`; returns the representatives
+    /// (R̂, ascending voxel key).
+    PointCloud rebuild(const InstanceSet& instances);
+
+    /// M = |R̂|, the occupied voxels.
+    std::size_t size() const { return occupied_; }
+    /// ε, metres.
+    double epsilon_m() const { return epsilon_; }
+    /// R̂ in ascending voxel-key order (equal to reconstruct() of the same model).
+    Reconstruction reconstruction() const;
+
+private:
+    struct Voxel {
+        std::vector<std::uint64_t> keys;  // contributors, ascending; front() is the representative
+        Point3f rep = Point3f::Zero();
+        std::uint32_t word = kNoWord;
+    };
+    /// Open-addressing voxel key → slot map (std::unordered_map was a third of compute_delta).
+    class VoxelMap {
+    public:
+        std::uint32_t find(std::uint64_t key) const;
+        void insert(std::uint64_t key, std::uint32_t slot);
+        void clear();
+        template <class F>
+        void for_each(F&& f) const {
+            for (std::size_t i = 0; i < keys_.size(); ++i)
+                if (keys_[i] != kEmpty) f(keys_[i], slots_[i]);
+        }
+
+    private:
+        static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // voxel keys use 63 bits
+        std::vector<std::uint64_t> keys_;
+        std::vector<std::uint32_t> slots_;
+        std::size_t size_ = 0;
+    };
+
+    std::uint64_t block_order(std::uint64_t voxel) const;
+
+    double epsilon_ = 1.0;
+    int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the moves
+    VoxelMap index_;
+    std::vector<Voxel> voxels_;
+    std::size_t occupied_ = 0;  // M = |R̂|
+};
+
+}  // namespace recur3d
