@@ -262,12 +262,11 @@ BicTerms AlphabetLearner::full_recompute() {
 }
 
 Model AlphabetLearner::model() const {
+    const InstanceSet set = instances();
     Model m;
-    for (std::size_t f = 0; f < features_.size(); ++f)
+    for (std::uint32_t f = 0; f < features_.size(); ++f)
         if (instance_word_[f] != kNoWord)
-            m.instances.push_back({instance_word_[f],
-                                   instances().pose(static_cast<std::uint32_t>(f)),
-                                   static_cast<std::uint32_t>(f)});
+            m.instances.push_back({instance_word_[f], set.pose(f), f});
     return m;
 }
 
