@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "stages/cell_key.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
@@ -45,9 +46,11 @@ struct Reconstruction {
     double epsilon_m = 0.0;           ///< voxel size used
 };
 
-/// Packed key of the ε-voxel holding p: floor(p/ε) per axis, 21 bits each. Throws
-/// std::out_of_range if a coordinate is beyond ±2^20 voxels of the origin.
-std::uint64_t voxel_key(const Point3f& p, double epsilon_m);
+/// Key of the ε-voxel holding p: cell_key(p, ε), floor(p/ε) per axis, 21 bits each. Throws
+/// std::out_of_range naming the coordinate if it is beyond ±2^20 voxels of the origin.
+inline std::uint64_t voxel_key(const Point3f& p, double epsilon_m) {
+    return cell_key(p, epsilon_m);
+}
 
 /// T·s rounded to float: the one way a word point is placed in the world (Eq. 2).
 inline Point3f place(const Eigen::Isometry3d& T, const Point3f& s) {
@@ -58,6 +61,15 @@ inline Point3f place(const Eigen::Isometry3d& T, const Point3f& s) {
 inline std::uint64_t contributor_key(std::uint32_t feature, std::uint32_t point) {
     return (static_cast<std::uint64_t>(feature) << 32) | point;
 }
+
+/// A point of R̂ that leaves it (no `to`), joins it (no `from`) or moves: one voxel's
+/// representative before and after a change of the model.
+struct RepresentativeMove {
+    Point3f from = Point3f::Zero();  ///< old position, world frame, metres
+    Point3f to = Point3f::Zero();    ///< new position
+    bool has_from = false;           ///< whether there was an old point
+    bool has_to = false;             ///< whether there is a new point
+};
 
 /// R = ∪ T_j·s_idj (Eq. 2) sparsified to R̂ (Eq. 3) by an ε-voxel grid: of the points falling
 /// in one voxel, the one with the smallest (Instance::feature, word point index, instance
