@@ -18,11 +18,11 @@ void throw_cell_out_of_range(
         s << (*p)[axis] << " m";  // the cell coordinate may be clamped (floor_to_cell)
     else
         s << c;
-    s << " is outside the " << kCellAxisBits << "-bit cell range [" << kCellMin << ", " << kCellMax
-      << "]";
+    s << " is outside the " << kCellAxisBits << "-bit cell range [" << kCellCoordMin << ", "
+      << kCellCoordMax << "]";
     if (p != nullptr)
-        s << " of " << cell_m << " m cells, i.e. [" << static_cast<double>(kCellMin) * cell_m
-          << ", " << static_cast<double>(kCellMax + 1) * cell_m << ") m";
+        s << " of " << cell_m << " m cells, i.e. [" << static_cast<double>(kCellCoordMin) * cell_m
+          << ", " << static_cast<double>(kCellCoordMax + 1) * cell_m << ") m";
     throw std::out_of_range(s.str());
 }
 

@@ -17,24 +17,25 @@ namespace recur3d {
 /// (x, y, z) order of the cells and bit 63 is always clear (~0 is free as an empty hash slot).
 ///
 /// Overflow rule: a cell that holds something (a data point, a voxel of R̂) must fit in
-/// [kCellMin, kCellMax] on every axis; pack_cell_key and cell_key throw std::out_of_range naming
-/// the axis, the coordinate and the extent that fits. Queries never need to throw: a cell outside
-/// the range cannot hold anything, so a query clamps its cell range with clamp_cell_range and
-/// skips nothing it could find.
-inline constexpr int kCellAxisBits = 21;                               ///< bits per axis
-inline constexpr std::int64_t kCellMin = -(std::int64_t{1} << 20);     ///< lowest cell coordinate
-inline constexpr std::int64_t kCellMax = (std::int64_t{1} << 20) - 1;  ///< highest cell coordinate
+/// [kCellCoordMin, kCellCoordMax] on every axis; pack_cell_key and cell_key throw std::out_of_range
+/// naming the axis, the coordinate and the extent that fits. Queries never need to throw: a cell
+/// outside the range cannot hold anything, so a query clamps its cell range with clamp_cell_range
+/// and skips nothing it could find.
+inline constexpr int kCellAxisBits = 21;                                 ///< bits per axis
+inline constexpr std::int64_t kCellCoordMin = -(std::int64_t{1} << 20);  ///< lowest cell coordinate
+inline constexpr std::int64_t kCellCoordMax =
+    (std::int64_t{1} << 20) - 1;  ///< highest cell coordinate
 
 /// Whether a cell coordinate fits a key.
-constexpr bool cell_fits(std::int64_t c) { return c >= kCellMin && c <= kCellMax; }
+constexpr bool cell_fits(std::int64_t c) { return c >= kCellCoordMin && c <= kCellCoordMax; }
 
-/// floor(v) as a cell coordinate, clamped to [kCellMin − 1, kCellMax + 1] (NaN gives
-/// kCellMin − 1): a coordinate that does not fit stays one that does not fit, and the conversion
-/// to an integer is always defined.
+/// floor(v) as a cell coordinate, clamped to [kCellCoordMin − 1, kCellCoordMax + 1] (NaN gives
+/// kCellCoordMin − 1): a coordinate that does not fit stays one that does not fit, and the
+/// conversion to an integer is always defined.
 inline std::int64_t floor_to_cell(double v) {
     v = std::floor(v);
-    if (!(v >= static_cast<double>(kCellMin))) return kCellMin - 1;  // also NaN
-    if (v > static_cast<double>(kCellMax)) return kCellMax + 1;
+    if (!(v >= static_cast<double>(kCellCoordMin))) return kCellCoordMin - 1;  // also NaN
+    if (v > static_cast<double>(kCellCoordMax)) return kCellCoordMax + 1;
     return static_cast<std::int64_t>(v);
 }
 
@@ -46,8 +47,8 @@ inline std::int64_t cell_coordinate(double x_m, double cell_m) {
 /// Clamps a query's cell range [lo, hi] on one axis to the packable range; lo > hi afterwards
 /// means nothing on that axis can be found (the cells outside hold nothing: see the rule above).
 inline void clamp_cell_range(std::int64_t& lo, std::int64_t& hi) {
-    lo = std::max(lo, kCellMin);
-    hi = std::min(hi, kCellMax);
+    lo = std::max(lo, kCellCoordMin);
+    hi = std::min(hi, kCellCoordMax);
 }
 
 namespace detail {
@@ -58,11 +59,11 @@ namespace detail {
 }  // namespace detail
 
 /// The key of cell (x, y, z); throws std::out_of_range naming the axis, the coordinate and
-/// [kCellMin, kCellMax] if one does not fit.
+/// [kCellCoordMin, kCellCoordMax] if one does not fit.
 inline std::uint64_t pack_cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
     if (!(cell_fits(x) && cell_fits(y) && cell_fits(z)))
         detail::throw_cell_out_of_range(x, y, z, nullptr, 0.0);
-    const auto bits = [](std::int64_t v) { return static_cast<std::uint64_t>(v - kCellMin); };
+    const auto bits = [](std::int64_t v) { return static_cast<std::uint64_t>(v - kCellCoordMin); };
     return (bits(x) << (2 * kCellAxisBits)) | (bits(y) << kCellAxisBits) | bits(z);
 }
 
@@ -84,16 +85,16 @@ inline std::uint64_t cell_key(const Point3f& p, double cell_m) {
 
 /// A cell's coordinates.
 struct CellIndex {
-    std::int64_t x = 0;  ///< in [kCellMin, kCellMax]
-    std::int64_t y = 0;  ///< in [kCellMin, kCellMax]
-    std::int64_t z = 0;  ///< in [kCellMin, kCellMax]
+    std::int64_t x = 0;  ///< in [kCellCoordMin, kCellCoordMax]
+    std::int64_t y = 0;  ///< in [kCellCoordMin, kCellCoordMax]
+    std::int64_t z = 0;  ///< in [kCellCoordMin, kCellCoordMax]
 };
 
 /// The inverse of pack_cell_key.
 inline CellIndex unpack_cell_key(std::uint64_t key) {
     const std::uint64_t axis = (std::uint64_t{1} << kCellAxisBits) - 1;
     const auto coordinate = [](std::uint64_t bits) {
-        return static_cast<std::int64_t>(bits) + kCellMin;
+        return static_cast<std::int64_t>(bits) + kCellCoordMin;
     };
     return {coordinate((key >> (2 * kCellAxisBits)) & axis),
             coordinate((key >> kCellAxisBits) & axis), coordinate(key & axis)};

@@ -23,12 +23,12 @@ std::string error_of(const auto& f) {
 
 TEST(CellKey, RoundTripAndBitLayout) {
     std::mt19937 rng(3);
-    std::uniform_int_distribution<std::int64_t> u(kCellMin, kCellMax);
-    std::vector<std::array<std::int64_t, 3>> cells = {{kCellMin, kCellMin, kCellMin},
-                                                      {kCellMax, kCellMax, kCellMax},
+    std::uniform_int_distribution<std::int64_t> u(kCellCoordMin, kCellCoordMax);
+    std::vector<std::array<std::int64_t, 3>> cells = {{kCellCoordMin, kCellCoordMin, kCellCoordMin},
+                                                      {kCellCoordMax, kCellCoordMax, kCellCoordMax},
                                                       {0, 0, 0},
                                                       {-1, 0, 1},
-                                                      {kCellMin, 0, kCellMax}};
+                                                      {kCellCoordMin, 0, kCellCoordMax}};
     for (int i = 0; i < 1000; ++i) cells.push_back({u(rng), u(rng), u(rng)});
     for (const auto& [x, y, z] : cells) {
         const std::uint64_t key = pack_cell_key(x, y, z);
@@ -52,7 +52,8 @@ TEST(CellKey, KeyOrderIsLexicographicCellOrder) {
         std::array<std::int64_t, 3> a{}, b{};
         for (int d = 0; d < 3; ++d) {
             // Near the origin or at the ends of the range, where offset binary could wrap.
-            const std::int64_t base = edge(rng) ? 0 : (u(rng) < 0 ? kCellMin + 3 : kCellMax - 3);
+            const std::int64_t base =
+                edge(rng) ? 0 : (u(rng) < 0 ? kCellCoordMin + 3 : kCellCoordMax - 3);
             a[d] = base + u(rng);
             b[d] = base + u(rng);
         }
@@ -73,14 +74,14 @@ TEST(CellKey, PointCellsAreTheFloor) {
     EXPECT_NO_THROW(cell_key(Point3f(-1048576.0F, 0, 0), 1.0));
     EXPECT_NO_THROW(cell_key(Point3f(1048575.5F, 0, 0), 1.0));
     // Beyond the range and NaN stay outside (clamped one past the ends), whatever their size.
-    EXPECT_EQ(cell_coordinate(1048576.0, 1.0), kCellMax + 1);
-    EXPECT_EQ(cell_coordinate(1e300, 1e-300), kCellMax + 1);
-    EXPECT_EQ(cell_coordinate(-1048577.0, 1.0), kCellMin - 1);
-    EXPECT_EQ(cell_coordinate(std::numeric_limits<double>::quiet_NaN(), 1.0), kCellMin - 1);
+    EXPECT_EQ(cell_coordinate(1048576.0, 1.0), kCellCoordMax + 1);
+    EXPECT_EQ(cell_coordinate(1e300, 1e-300), kCellCoordMax + 1);
+    EXPECT_EQ(cell_coordinate(-1048577.0, 1.0), kCellCoordMin - 1);
+    EXPECT_EQ(cell_coordinate(std::numeric_limits<double>::quiet_NaN(), 1.0), kCellCoordMin - 1);
 }
 
 TEST(CellKey, OverflowErrorNamesTheCoordinateAndTheExtent) {
-    const std::string cell = error_of([] { pack_cell_key(0, kCellMax + 1, 0); });
+    const std::string cell = error_of([] { pack_cell_key(0, kCellCoordMax + 1, 0); });
     EXPECT_NE(cell.find("y = 1048576"), std::string::npos) << cell;
     EXPECT_NE(cell.find("[-1048576, 1048575]"), std::string::npos) << cell;
 
@@ -95,11 +96,11 @@ TEST(CellKey, OverflowErrorNamesTheCoordinateAndTheExtent) {
 }
 
 TEST(CellKey, QueryRangesClampToTheKeyRange) {
-    std::int64_t lo = kCellMin - 1, hi = kCellMax + 1;
+    std::int64_t lo = kCellCoordMin - 1, hi = kCellCoordMax + 1;
     clamp_cell_range(lo, hi);
-    EXPECT_EQ(lo, kCellMin);
-    EXPECT_EQ(hi, kCellMax);
-    lo = hi = kCellMax + 1;  // wholly beyond: an empty range
+    EXPECT_EQ(lo, kCellCoordMin);
+    EXPECT_EQ(hi, kCellCoordMax);
+    lo = hi = kCellCoordMax + 1;  // wholly beyond: an empty range
     clamp_cell_range(lo, hi);
     EXPECT_GT(lo, hi);
     lo = -2;
