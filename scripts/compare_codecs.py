@@ -306,6 +306,12 @@ def codec_label(row):
     return f"recur3d ({row['mode']})" if row["codec"] == "recur3d" else "Draco (-cl 10)"
 
 
+def label_order(label):
+    """Rows and curves in a fixed order: recur3d none, recur3d learn, Draco."""
+    order = ["recur3d (none)", "recur3d (learn)", "Draco (-cl 10)"]
+    return (order.index(label) if label in order else len(order), label)
+
+
 def best_at_goal(rows):
     ok = [r for r in rows if r["inliers"] >= INLIER_GOAL]
     return min(ok, key=lambda r: (r["rate"], -r["inliers"])) if ok else None
@@ -329,7 +335,7 @@ def plot_scan(path, name, n, rows, gpcc):
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=120)
     styles = {"recur3d (none)": ("tab:blue", "o-"), "recur3d (learn)": ("tab:green", "s-"),
               "Draco (-cl 10)": ("tab:orange", "^-")}
-    for label in sorted({codec_label(r) for r in rows}):
+    for label in sorted({codec_label(r) for r in rows}, key=label_order):
         rs = sorted((r for r in rows if codec_label(r) == label), key=lambda r: r["rate"])
         color, style = styles.get(label, ("tab:gray", "x-"))
         ax.plot([100 * r["rate"] for r in rs], [100 * r["inliers"] for r in rs], style,
@@ -426,11 +432,10 @@ def write_readme(path, a, meta, scan_info, rows):
              "and duplicate dropping, via `recur3d convert`) as a binary float PLY; recur3d reads "
              "the raw scan with the same config.")
     L.append("")
-    L.append("**Times** are wall-clock times of the whole process (start-up, reading the input, "
-             "writing the output), so both codecs pay the same overheads; points/s = N / time. "
-             "recur3d's own encode time (`encode_s` of `compress --json`, reading included) and "
-             "decode time (its log line), and Draco's own (its \"ms to encode/decode\" line), are "
-             "in `codecs.csv` as `encode_internal_s` / `decode_internal_s`.")
+    L.append("**Times**: points/s = N / time. In the tables per scan the time is the wall time "
+             "of the whole process (start-up, reading the input, writing the output), so both "
+             "codecs pay the same overheads; the speed table adds each codec's own timer "
+             "(`encode_internal_s` / `decode_internal_s` in `codecs.csv`).")
     L.append("")
     L.append("## Best rate at ≥ 95 % inliers at σ")
     L.append("")
@@ -442,10 +447,10 @@ def write_readme(path, a, meta, scan_info, rows):
                  f"{info['alpha']:g}°)")
         L.append("")
         L.append("| codec | setting | bytes | rate | inliers σ | outliers σ | inliers 2σ | "
-                 "outliers 2σ | encode pts/s | decode pts/s |")
+                 "outliers 2σ | encode pts/s (process) | decode pts/s (process) |")
         L.append("|---|---|---|---|---|---|---|---|---|---|")
         bests = {}
-        labels = sorted({codec_label(r) for r in srows}, key=lambda s: (s.startswith("Draco"), s))
+        labels = sorted({codec_label(r) for r in srows}, key=label_order)
         for label in labels:
             crow = [r for r in srows if codec_label(r) == label]
             b = best_at_goal(crow)
@@ -506,7 +511,7 @@ def write_readme(path, a, meta, scan_info, rows):
 
     for name in scan_info:
         srows = [r for r in rows if r["scan"] == name]
-        for label in sorted({codec_label(r) for r in srows}):
+        for label in sorted({codec_label(r) for r in srows}, key=label_order):
             cr = [r for r in srows if codec_label(r) == label]
             L.append(f"| {name} | {label} | {spread(r['encode_points_per_s'] for r in cr)} | "
                      f"{spread(own(r, 'encode_internal_s') for r in cr)} | "
@@ -564,6 +569,7 @@ def main(argv):
     out = a.out.resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    stage.chmod(0o755)  # mkdtemp makes it private; the results folder is not
     scratch = Path(tempfile.mkdtemp(prefix="compare_codecs-"))
     try:
         rows, scan_info = [], {}
