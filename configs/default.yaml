@@ -49,6 +49,9 @@ likelihood:
   window_sigmas: 3.0
   floor_shift_nats: 0.0
   criterion: "bic"
+  bits_per_word_point: 16.0
+  bits_per_instance: 40.0
+  bits_per_point: 3.0
 learning:
   candidates_per_round: 1
   max_candidates: 500

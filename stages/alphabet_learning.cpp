@@ -92,6 +92,23 @@ std::vector<InstanceChange> AlphabetLearner::candidate_changes(
     for (std::size_t f = 0; f < features_.size(); ++f)
         if (d2[f] < best_d2_[f] && within_max_distance(d2[f], settings_.model))
             changes.push_back({static_cast<std::uint32_t>(f), id});
+    if (settings_.likelihood.criterion == Criterion::kBytes) {
+        // The candidate becomes these features' best word; an instance of it only where it pays
+        // (else the feature has no instance: one of its old word no longer is its best word's).
+        std::vector<std::uint8_t> pays(changes.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, changes.size(), 16),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t c = r.begin(); c != r.end(); ++c)
+                                  pays[c] = instance_pays(changes[c].feature, word) ? 1 : 0;
+                          });
+        std::size_t kept = 0;
+        for (std::size_t c = 0; c < changes.size(); ++c) {
+            if (!pays[c]) changes[c].new_word = kNoWord;
+            if (changes[c].new_word != instance_word_[changes[c].feature])
+                changes[kept++] = changes[c];
+        }
+        changes.resize(kept);
+    }
     if (distances != nullptr) *distances = std::move(d2);
     return changes;
 }
@@ -129,7 +146,7 @@ double AlphabetLearner::log_likelihood_at(
 
 BicTerms AlphabetLearner::current() const {
     return make_bic_terms(log_likelihood_at(grid_.size(), {}), word_points_, instances_,
-                          grid_.size(), cloud_.size(), settings_.likelihood);
+                          grid_.size(), cloud_.size(), covered_, settings_.likelihood);
 }
 
 std::vector<BicTerms> AlphabetLearner::evaluate(
@@ -139,20 +156,53 @@ std::vector<BicTerms> AlphabetLearner::evaluate(
     tbb::parallel_for(std::size_t{0}, candidate_features.size(), [&](std::size_t i) {
         const Word word = make_word(candidate_features[i]);
         const Delta delta = compute_delta(candidate_changes(word, nullptr), &word);
-        const std::size_t m = size_after(delta);
-        out[i] = make_bic_terms(
-            log_likelihood_at(m, delta.dq), word_points_ + word.points.size(),
-            static_cast<std::size_t>(static_cast<std::int64_t>(instances_) + delta.delta_instances),
-            m, cloud_.size(), settings_.likelihood, static_cast<std::int64_t>(i));
+        out[i] =
+            terms_after(delta, word_points_ + word.points.size(), static_cast<std::int64_t>(i));
     });
     return out;
+}
+
+BicTerms AlphabetLearner::terms_after(const Delta& delta,
+                                      std::size_t word_points,
+                                      std::int64_t index) const {
+    const std::size_t m = size_after(delta);
+    std::int64_t covered_change = 0;
+    for (const auto& [i, d] : delta.dq)
+        covered_change += (q_[i] + d > 0 ? 1 : 0) - (q_[i] > 0 ? 1 : 0);
+    return make_bic_terms(
+        log_likelihood_at(m, delta.dq), word_points,
+        static_cast<std::size_t>(static_cast<std::int64_t>(instances_) + delta.delta_instances), m,
+        cloud_.size(),
+        static_cast<std::size_t>(static_cast<std::int64_t>(covered_) + covered_change),
+        settings_.likelihood, index);
+}
+
+bool AlphabetLearner::instance_pays(std::uint32_t feature, const Word& w) const {
+    if (settings_.likelihood.criterion != Criterion::kBytes) return true;
+    const double needed =
+        settings_.likelihood.bits_per_instance / settings_.likelihood.bits_per_point;
+    if (static_cast<double>(w.points.size()) * 8.0 < needed) return false;  // cannot reach it
+    const Eigen::Isometry3d& T = instances().pose(feature);
+    std::vector<std::pair<std::uint32_t, std::int64_t>> near;
+    for (const Point3f& s : w.points) bands_.gather(place(T, s), 1, near);
+    std::vector<std::uint32_t> points;
+    points.reserve(near.size());
+    for (const auto& [i, weight] : near) points.push_back(i);
+    std::sort(points.begin(), points.end());
+    const auto explained =
+        static_cast<double>(std::unique(points.begin(), points.end()) - points.begin());
+    return explained > needed;
 }
 
 BicTerms AlphabetLearner::evaluate_from_scratch(std::uint32_t candidate_feature) const {
     require_still_learning();
     Alphabet a = alphabet_;
     a.words.push_back(make_word(candidate_feature));
-    const Model m = build_model(a, features_, settings_.model);
+    Model m = build_model(a, features_, settings_.model);
+    if (settings_.likelihood.criterion == Criterion::kBytes)
+        std::erase_if(m.instances, [&](const Instance& i) {
+            return !instance_pays(i.feature, a.words[i.word]);
+        });
     const Reconstruction r = reconstruct(a, m, grid_.epsilon_m());
     return evaluate_bic(cloud_.points(), sigmas_, r.points,
                         word_points_ + a.words.back().points.size(), m.instances.size(),
@@ -164,13 +214,17 @@ BicTerms AlphabetLearner::accept(std::uint32_t candidate_feature) {
     Word word = make_word(candidate_feature);
     std::vector<double> d2;
     Delta delta = compute_delta(candidate_changes(word, &d2), &word);
+    const auto id = static_cast<std::uint32_t>(alphabet_.words.size());
     word_points_ += word.points.size();
     alphabet_.words.push_back(std::move(word));
     accepted_.push_back(candidate_feature);
-    for (const InstanceChange& c : delta.changes) {
-        best_word_[c.feature] = c.new_word;
-        best_d2_[c.feature] = d2[c.feature];
-    }
+    // The new word is the best of every feature it matches better (as candidate_changes
+    // decided), whether or not an instance of it was placed there.
+    for (std::size_t f = 0; f < features_.size(); ++f)
+        if (d2[f] < best_d2_[f] && within_max_distance(d2[f], settings_.model)) {
+            best_word_[f] = id;
+            best_d2_[f] = d2[f];
+        }
     apply(delta);
     return current();
 }
@@ -183,6 +237,7 @@ AlphabetLearner::RemovalEffect AlphabetLearner::evaluate_removal(std::uint32_t f
     e.reconstruction_size = size_after(delta);
     e.log_likelihood = log_likelihood_at(e.reconstruction_size, delta.dq);
     e.log_likelihood_fixed_m = log_likelihood_at(grid_.size(), delta.dq);
+    e.terms = terms_after(delta, word_points_, -1);
     return e;
 }
 
@@ -214,6 +269,7 @@ void AlphabetLearner::apply(const Delta& delta) {
     for (std::size_t k = 0; k < delta.dq.size(); ++k) {
         old_q[k] = q_[delta.dq[k].first];
         q_[delta.dq[k].first] += delta.dq[k].second;
+        covered_ = covered_ + (q_[delta.dq[k].first] > 0 ? 1 : 0) - (old_q[k] > 0 ? 1 : 0);
     }
     update_excess_table(delta.dq, old_q);
 }
@@ -246,8 +302,19 @@ BicTerms AlphabetLearner::full_recompute() {
     best_d2_ = a.squared_distance;
     instance_word_.assign(features_.size(), kNoWord);
     instances_ = 0;
+    std::vector<std::uint8_t> pays(features_.size(), 1);
+    if (settings_.likelihood.criterion == Criterion::kBytes)
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, features_.size(), 64),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t f = r.begin(); f != r.end(); ++f)
+                                  if (best_word_[f] != kNoWord)
+                                      pays[f] = instance_pays(static_cast<std::uint32_t>(f),
+                                                              alphabet_.words[best_word_[f]])
+                                                    ? 1
+                                                    : 0;
+                          });
     for (std::size_t f = 0; f < features_.size(); ++f) {
-        if (removed_[f] || best_word_[f] == kNoWord) continue;
+        if (removed_[f] || best_word_[f] == kNoWord || !pays[f]) continue;
         instance_word_[f] = best_word_[f];
         ++instances_;
     }
@@ -257,8 +324,10 @@ BicTerms AlphabetLearner::full_recompute() {
     const PointCloud reps = grid_.rebuild(instances());
     q_ = neighbour_weights(cloud_.points(), sigmas_, reps, settings_.likelihood.window_sigmas);
     rebuild_excess_table();
+    covered_ = static_cast<std::size_t>(
+        std::count_if(q_.begin(), q_.end(), [](std::int64_t q) { return q > 0; }));
     return make_bic_terms(log_likelihood_from_weights(q_, grid_.size(), constants_), word_points_,
-                          instances_, grid_.size(), cloud_.size(), settings_.likelihood);
+                          instances_, grid_.size(), cloud_.size(), covered_, settings_.likelihood);
 }
 
 Model AlphabetLearner::model() const {

@@ -105,6 +105,7 @@ public:
         double log_likelihood = 0.0;          ///< ln L after removal, M updated
         double log_likelihood_fixed_m = 0.0;  ///< ln L after removal with M held at its value now
         std::size_t reconstruction_size = 0;  ///< M after removal
+        BicTerms terms;                       ///< the criterion after removal, M updated
     };
     /// Requires instance_word(feature) != kNoWord.
     RemovalEffect evaluate_removal(std::uint32_t feature) const;
@@ -134,6 +135,9 @@ public:
     /// The coverage of the current state (for the reduction report).
     Coverage coverage() const;
 
+    /// The criterion the learner optimises.
+    Criterion criterion() const { return settings_.likelihood.criterion; }
+
     // The inputs, as the learner holds them.
     /// The data set's points.
     const DataCloud& cloud() const { return cloud_; }
@@ -160,6 +164,12 @@ private:
     double log_likelihood_at(std::size_t m,
                              std::span<const std::pair<std::uint32_t, std::int64_t>> dq) const;
     Word make_word(std::uint32_t feature) const;
+    /// Bytes criterion: whether the instance of word `w` at feature f explains more data points
+    /// (within window·σ_i of its placed points, whatever else covers them) than an instance
+    /// costs, bits_per_instance / bits_per_point. Always true for the other criteria.
+    bool instance_pays(std::uint32_t feature, const Word& w) const;
+    /// The criterion after a delta.
+    BicTerms terms_after(const Delta& delta, std::size_t word_points, std::int64_t index) const;
     std::vector<InstanceChange> candidate_changes(const Word& word,
                                                   std::vector<double>* distances) const;
     void apply(const Delta& delta);
@@ -194,7 +204,8 @@ private:
     // R̂ and the likelihood state.
     VoxelReconstruction grid_;
     std::vector<std::int64_t> q_;
-    ExcessTable excess_;  // u_i = ln Q_i + c0 of the points with Q_i > 0
+    std::size_t covered_ = 0;  // data points with Q_i > 0
+    ExcessTable excess_;       // u_i = ln Q_i + c0 of the points with Q_i > 0
 };
 
 /// Called after every round (and for round 0) with the record and the learner.

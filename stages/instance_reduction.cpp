@@ -34,13 +34,23 @@ ReductionReport reduce_instances(AlphabetLearner& learner,
         return occurrences[a].size() > occurrences[b].size();
     });
 
-    double current = before.log_likelihood;
+    // The paper's rule keeps ln L from decreasing; the bytes criterion keeps the bits from
+    // increasing (an instance goes when the points only it explains cost less to code directly).
+    const bool bytes = learner.criterion() == Criterion::kBytes;
+    double current = bytes ? before.bic : before.log_likelihood;
     for (std::size_t w : order) {
         for (std::uint32_t f : occurrences[w]) {
             ++report.evaluated;
             if (on_progress && report.evaluated % 1024 == 0)
                 on_progress(report.evaluated, before.instances);
             const auto effect = learner.evaluate_removal(f);
+            if (bytes) {
+                if (effect.terms.bic <= current) {
+                    current = learner.remove_instance(f).bic;
+                    ++report.removed;
+                }
+                continue;
+            }
             const double after =
                 config.hold_m_fixed ? effect.log_likelihood_fixed_m : effect.log_likelihood;
             if (after >= current) {  // "does not decrease" (sec. III-D)

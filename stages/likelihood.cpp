@@ -34,13 +34,16 @@ double deterministic_sum(std::size_t n, F&& term) {
         [](double a, double b) { return a + b; }, tbb::simple_partitioner());
 }
 
-
 }  // namespace
 
 void LikelihoodConfig::validate() const {
     if (!(lambda > 0.0 && std::isfinite(lambda))) throw std::invalid_argument("lambda must be > 0");
-    if (!(window_sigmas >= 1.0 && window_sigmas <= 10.0))
-        throw std::invalid_argument("window_sigmas must be in [1, 10]");
+    if (!(window_sigmas >= 0.5 && window_sigmas <= 10.0))
+        throw std::invalid_argument("window_sigmas must be in [0.5, 10]");
+    for (const double b : {bits_per_word_point, bits_per_instance, bits_per_point})
+        if (!(b > 0.0 && std::isfinite(b)))
+            throw std::invalid_argument(
+                "bits_per_word_point, bits_per_instance and bits_per_point must be > 0");
     if (!std::isfinite(floor_shift_nats))
         throw std::invalid_argument("floor_shift_nats must be finite");
 }
@@ -146,6 +149,7 @@ BicTerms make_bic_terms(double log_likelihood,
                         std::size_t instances,
                         std::size_t reconstruction_size,
                         std::size_t n,
+                        std::size_t covered,
                         const LikelihoodConfig& config,
                         std::int64_t candidate_index) {
     BicTerms t;
@@ -153,9 +157,15 @@ BicTerms make_bic_terms(double log_likelihood,
     t.word_points = word_points;
     t.instances = instances;
     t.reconstruction_size = reconstruction_size;
+    t.covered = covered;
     t.k = parameter_count(word_points, instances, config);
-    t.bic = -2.0 * log_likelihood +
-            static_cast<double>(t.k) * std::log(static_cast<double>(n));  // Eq. (4)
+    if (config.criterion == Criterion::kBytes)
+        t.bic = config.bits_per_word_point * static_cast<double>(word_points) +
+                config.bits_per_instance * static_cast<double>(instances) +
+                config.bits_per_point * static_cast<double>(n - std::min(n, covered));
+    else
+        t.bic = -2.0 * log_likelihood +
+                static_cast<double>(t.k) * std::log(static_cast<double>(n));  // Eq. (4)
     if (!std::isfinite(t.bic))
         throw std::runtime_error(
             "BIC is not finite for " +
@@ -174,7 +184,10 @@ BicTerms evaluate_bic(const PointCloud& data,
     const auto constants = likelihood_constants(sigmas, config);
     const auto q = neighbour_weights(data, sigmas, reconstruction, config.window_sigmas);
     const double ll = log_likelihood_from_weights(q, reconstruction.size(), constants);
-    return make_bic_terms(ll, word_points, instances, reconstruction.size(), data.size(), config);
+    const auto covered = static_cast<std::size_t>(
+        std::count_if(q.begin(), q.end(), [](std::int64_t w) { return w > 0; }));
+    return make_bic_terms(ll, word_points, instances, reconstruction.size(), data.size(), covered,
+                          config);
 }
 
 double brute_force_log_likelihood(const PointCloud& data,

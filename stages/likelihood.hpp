@@ -21,9 +21,9 @@ inline constexpr EnumName<SigmaAlpha> kSigmaAlphaNames[] = {
 constexpr std::span<const EnumName<SigmaAlpha>> enum_names(SigmaAlpha) { return kSigmaAlphaNames; }
 
 /// The model-selection criterion: what the parameter count k counts.
-enum class Criterion { kBic, kMdl };
-inline constexpr EnumName<Criterion> kCriterionNames[] = {{Criterion::kBic, "bic"},
-                                                          {Criterion::kMdl, "mdl"}};
+enum class Criterion { kBic, kMdl, kBytes };
+inline constexpr EnumName<Criterion> kCriterionNames[] = {
+    {Criterion::kBic, "bic"}, {Criterion::kMdl, "mdl"}, {Criterion::kBytes, "bytes"}};
 constexpr std::span<const EnumName<Criterion>> enum_names(Criterion) { return kCriterionNames; }
 
 /// Likelihood of the data given R̂ and the model-selection criterion (Eqs. 4–13).
@@ -31,12 +31,20 @@ struct LikelihoodConfig {
     double lambda = 1.0;  ///< σ factor in σ_i = λ·range·tan(α/2), Eq. (13); > 0
     /// α used in Eq. (13): coarser | finer | mean of (α_h, α_v).
     SigmaAlpha sigma_alpha = SigmaAlpha::kCoarser;
-    double window_sigmas =
-        3.0;  ///< R̂ points farther than this many σ_i are ignored, Eq. (10); 1..10
+    /// R̂ points farther than this many σ_i are ignored, Eq. (10); with the bytes criterion,
+    /// the radius within which an R̂ point explains a data point. 0.5..10
+    double window_sigmas = 3.0;
     /// Floor of P(d_i|R̂) = g(window·σ_i; σ_i)/N · exp(floor_shift_nats); any finite value.
     double floor_shift_nats = 0.0;
-    /// bic: k = 3·Σ|s_w| (Eq. 5, the paper); mdl: k also counts 7 parameters per instance.
+    /// bic: k = 3·Σ|s_w| (Eq. 5, the paper); mdl: k also counts 7 parameters per instance;
+    /// bytes: the bits of the compact file, bits_per_word_point·Σ|s_w| + bits_per_instance·|M|
+    /// + bits_per_point·(data points no R̂ point explains within window·σ_i, coded directly),
+    /// and an instance is placed only where it explains more than bits_per_instance /
+    /// bits_per_point data points.
     Criterion criterion = Criterion::kBic;
+    double bits_per_word_point = 16.0;  ///< bytes: code length of a word point; > 0
+    double bits_per_instance = 40.0;    ///< bytes: code length of an instance; > 0
+    double bits_per_point = 3.0;        ///< bytes: code length of a data point coded directly; > 0
 
     template <class V>
     void visit(V& v) {
@@ -45,6 +53,9 @@ struct LikelihoodConfig {
         v("window_sigmas", window_sigmas);
         v("floor_shift_nats", floor_shift_nats);
         v("criterion", criterion);
+        v("bits_per_word_point", bits_per_word_point);
+        v("bits_per_instance", bits_per_instance);
+        v("bits_per_point", bits_per_point);
     }
     void validate() const;
 };
@@ -115,7 +126,9 @@ struct BicTerms {
     std::size_t word_points = 0;          ///< Σ|s_w| over the alphabet
     std::size_t instances = 0;            ///< |M|, model entries
     std::size_t reconstruction_size = 0;  ///< M = |R̂|
-    double bic = 0.0;                     ///< −2 ln L + k ln N (Eq. 4); lower is better
+    std::size_t covered = 0;              ///< data points with an R̂ point within window·σ_i
+    /// The criterion, lower is better: −2 ln L + k ln N (Eq. 4), or bits for "bytes".
+    double bic = 0.0;
 };
 
 /// k for an alphabet of `word_points` points in total and `instances` model entries (Eq. 5).
@@ -130,6 +143,7 @@ BicTerms make_bic_terms(double log_likelihood,
                         std::size_t instances,
                         std::size_t reconstruction_size,
                         std::size_t n,
+                        std::size_t covered,
                         const LikelihoodConfig& config,
                         std::int64_t candidate_index = -1);
 

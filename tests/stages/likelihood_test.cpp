@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -132,7 +133,7 @@ TEST(Likelihood, FloorKeepsEmptyReconstructionFinite) {
 TEST(Likelihood, NonFiniteBicThrowsNamingCandidate) {
     LikelihoodConfig c;
     try {
-        make_bic_terms(std::nan(""), 1, 1, 1, 10, c, 17);
+        make_bic_terms(std::nan(""), 1, 1, 1, 10, 0, c, 17);
         FAIL() << "no exception";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("candidate 17"), std::string::npos) << e.what();
@@ -171,7 +172,14 @@ TEST(Likelihood, ConfigValidation) {
     c.lambda = 0;
     EXPECT_THROW(c.validate(), std::invalid_argument);
     c = {};
+    c.window_sigmas = 0.4;  // the bytes criterion goes down to 0.5 (coverage within σ)
+    EXPECT_THROW(c.validate(), std::invalid_argument);
     c.window_sigmas = 0.5;
+    EXPECT_NO_THROW(c.validate());
+    c.bits_per_point = 0.0;
+    EXPECT_THROW(c.validate(), std::invalid_argument);
+    c = {};
+    c.bits_per_instance = std::numeric_limits<double>::infinity();
     EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
