@@ -22,9 +22,18 @@ struct CodecConfig {
     InstanceQuantization quantization;  ///< steps of instance poses and word points
     /// A scan's points already explained by earlier scans' decoded points are not coded again.
     bool cross_scan = true;
-    /// "learn": learn words (or use --alphabet) and code their instances; "none": every point
-    /// is coded directly, no alphabet.
-    WordMode words = WordMode::kLearn;
+    /// "none": every point is coded directly, no alphabet (the default: on the real scans no
+    /// learned model paid for itself, results/codecs); "learn": learn words with the bytes
+    /// criterion and code their instances where that makes the file smaller. --alphabet always
+    /// uses the given words.
+    WordMode words = WordMode::kNone;
+    /// compress learns with the bytes criterion (likelihood.criterion = bytes, window =
+    /// coverage_sigmas, bits_per_point measured by coding every point directly first); false =
+    /// the likelihood section as configured (e.g. the paper's BIC).
+    bool bytes_criterion = true;
+    /// With the bytes criterion: an instance explains a data point within this many σ_i (below 1,
+    /// so the quantised instances still explain them at σ); 0.5..1.
+    double coverage_sigmas = 0.9;
 
     template <class V>
     void visit(V& v) {
@@ -35,10 +44,14 @@ struct CodecConfig {
         v("word_step_m", quantization.word_step_m);
         v("cross_scan", cross_scan);
         v("words", words);
+        v("bytes_criterion", bytes_criterion);
+        v("coverage_sigmas", coverage_sigmas);
     }
     void validate() const {
         residual.validate();
         quantization.validate();
+        if (!(coverage_sigmas >= 0.5 && coverage_sigmas <= 1.0))
+            throw std::invalid_argument("coverage_sigmas must be in [0.5, 1]");
     }
 };
 

@@ -80,7 +80,9 @@ codec:
   rotation_factor: 0.15
   word_step_m: 0.0
   cross_scan: true
-  words: "learn"
+  words: "none"
+  bytes_criterion: true
+  coverage_sigmas: 0.9
 # How a run goes and how its pictures look: neither changes a number of the model, so a run
 # resumed or reused with other values here is the same run.
 run:

@@ -1,20 +1,25 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
-// compress: a model of the data (learned, or encoded with a known alphabet, or none), then the
-// compact file from it (pipeline/compact).
+// compress: a model of the data (learned with the bytes criterion, encoded with a known
+// alphabet, or none), then the compact file from it (pipeline/compact). The learning goes
+// through the one run path (run_experiment), with its progress, checkpoints and resume.
 #pragma once
 
 #include <string>
 
 #include "pipeline/compact.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/experiment.hpp"
 
 namespace recur3d::pipeline {
 
 /// What the command asks for besides the config.
 struct CompressRequest {
-    std::string input_path;     ///< recorded in the log
-    std::string alphabet_path;  ///< "" = learn (codec.words) ; else a model file's alphabet
+    std::string input_path;     ///< the data set's path (recorded in the model file)
+    std::string alphabet_path;  ///< "" = learn (if codec.words is learn); else a model file's
+    std::string model_path;     ///< the model file of the learning run (kept: its alphabet can
+                                ///< encode other scans with --alphabet); "" = none is written
+    ResumePolicy resume = ResumePolicy::kRefuse;
     bool show_progress = true;
     bool serial = false;  ///< the serial driver instead of the flow graph
 };
@@ -22,10 +27,13 @@ struct CompressRequest {
 /// The compact file and how it was made.
 struct CompressOutcome {
     CompactResult compact;
-    std::size_t instances = 0;      ///< instances in the file
-    double inliers_estimate = 0.0;  ///< share of points rate control counted within σ_i
-    double learn_s = 0.0;           ///< features, learning and reduction
-    double codec_s = 0.0;           ///< quantisation, coding, rate control
+    std::size_t instances = 0;           ///< instances in the file
+    double inliers_estimate = 0.0;       ///< share of points rate control counted within σ_i
+    double bits_per_point_direct = 0.0;  ///< bits a point when every point is coded directly
+    std::size_t direct_bytes = 0;        ///< size of that file (0 if it was not made)
+    bool words_dropped = false;          ///< the model's file was not smaller: coded directly
+    double learn_s = 0.0;                ///< features, learning and reduction
+    double codec_s = 0.0;                ///< quantisation, coding, rate control
 };
 
 /// Runs the model stage as configured and builds the compact file.

@@ -37,6 +37,7 @@ struct CompressOptions {
     double target_inliers = 0.0;  // 0 = the config's
     bool json = false;
     bool serial = false;
+    bool resume = false;
 };
 
 struct DecompressOptions {
@@ -52,6 +53,13 @@ struct MeasureOptions {
     std::uint64_t bytes = 0;
     bool json = false;
 };
+
+// The learning run's model file next to the compact file: X.r3d → X.model.h5.
+std::string model_path_for(const std::string& out) {
+    std::filesystem::path p(out);
+    p.replace_extension(".model.h5");
+    return p.string();
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -70,6 +78,8 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     CompressRequest request;
     request.input_path = o.input;
     request.alphabet_path = o.alphabet;
+    request.model_path = model_path_for(o.out);
+    request.resume = o.resume ? ResumePolicy::kRequire : ResumePolicy::kRefuse;
     request.show_progress = !global.quiet;
     request.serial = o.serial;
     const CompressOutcome outcome = compress_dataset(data, config, request);
@@ -222,7 +232,9 @@ int run_measure(const MeasureOptions& o) {
 void register_compress_commands(CLI::App& app, const GlobalOptions& global, Action& action) {
     auto c = std::make_shared<CompressOptions>();
     auto* compress = app.add_subcommand(
-        "compress", "learn (or use a known alphabet) and write one compact .r3d file");
+        "compress",
+        "learn (or use a known alphabet) and write one compact .r3d file; the learned model goes "
+        "to X.model.h5 (its alphabet can encode other scans with --alphabet)");
     compress->add_option("--input,-i", c->input, "data set (any supported format)")->required();
     compress->add_option("--out,-o", c->out, "compact file to write (.r3d)")->required();
     compress
@@ -236,6 +248,9 @@ void register_compress_commands(CLI::App& app, const GlobalOptions& global, Acti
                          "codec.target_inliers, 0.95)");
     compress->add_flag("--json", c->json, "print sizes and times as one JSON object");
     compress->add_flag("--serial", c->serial, "run the serial driver instead of the flow graph");
+    compress->add_flag(
+        "--resume", c->resume,
+        "continue an interrupted learning run from its checkpoint (X.model.h5.ckpt)");
     c->config.add_to(*compress);
     compress->callback(
         [c, &global, &action] { action = [c, &global] { return run_compress(*c, global); }; });

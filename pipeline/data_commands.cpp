@@ -11,6 +11,7 @@
 
 #include "io/dataset_reader.hpp"
 #include "io/hdf5_dataset.hpp"
+#include "io/r3d_file.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/inspect.hpp"
 
@@ -40,6 +41,13 @@ int run_inspect(const InspectOptions& options) {
     int failed = 0;
     for (const auto& path : options.files) {
         try {
+            if (std::filesystem::path(path).extension() == ".r3d") {
+                std::vector<io::R3dSection> sections;
+                const io::R3dFile f = io::read_r3d(path, &sections);
+                std::cout << r3d_report(f, sections, std::filesystem::file_size(path), path)
+                          << std::flush;
+                continue;
+            }
             const Dataset data = io::read_dataset(path, config.input);
             std::cout << inspect_report(data, path) << std::flush;
         } catch (const std::exception& e) {

@@ -284,6 +284,7 @@ ExperimentResult run_experiment(const Experiment& e,
     result.file = std::move(run.file);
     result.reconstruction = std::move(run.reconstruction);
     result.features = run.features;
+    result.feature_scan_begin = std::move(run.feature_scan_begin);
     return result;
 }
 

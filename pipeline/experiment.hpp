@@ -110,8 +110,10 @@ struct ExperimentResult {
     io::ModelFile file;             ///< the model file's contents (read back if it was reused)
     Reconstruction reconstruction;  ///< R̂ (empty if reused)
     FeatureCounts features;         ///< feature totals (zero if reused)
-    std::string data_path;          ///< the data set that was modelled (cache file for presets)
-    bool reused = false;  ///< the model file was there already and matched: nothing was rerun
+    /// Features of scan s are [feature_scan_begin[s], feature_scan_begin[s + 1]) (empty if reused).
+    std::vector<std::size_t> feature_scan_begin;
+    std::string data_path;  ///< the data set that was modelled (cache file for presets)
+    bool reused = false;    ///< the model file was there already and matched: nothing was rerun
 };
 
 /// Loads the input (load_experiment_input; presets cached in `cache_dir`) and runs it.

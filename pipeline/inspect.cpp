@@ -89,4 +89,61 @@ std::string inspect_report(const Dataset& data, const std::string& path) {
     return out;
 }
 
+std::string r3d_report(const io::R3dFile& f,
+                       const std::vector<io::R3dSection>& sections,
+                       std::uint64_t file_bytes,
+                       const std::string& path) {
+    std::uint64_t points = 0;
+    for (const auto& s : f.scans) points += s.points;
+    std::string out = fmt::format("{}: recur3d compact file, format version {}, written by {}\n",
+                                  path, io::kR3dVersion, f.writer);
+    out += fmt::format(
+        "  {} scans, {} points of the original, {} bytes: {:.3f} bits a point, {:.2f} % of 12 B a "
+        "point\n",
+        f.scans.size(), points, file_bytes,
+        points > 0 ? 8.0 * static_cast<double>(file_bytes) / static_cast<double>(points) : 0.0,
+        points > 0 ? 100.0 * static_cast<double>(file_bytes) / (12.0 * static_cast<double>(points))
+                   : 0.0);
+    out += fmt::format("  alphabet: {} words{}\n", f.alphabet.words,
+                       f.alphabet.link.empty() ? ""
+                                               : fmt::format(" in {} (linked, hash {:016x})",
+                                                             f.alphabet.link, f.alphabet.hash));
+    out += fmt::format("  instance steps: position {}·α, rotation {}·σ/δ\n",
+                       f.quantization.position_factor, f.quantization.rotation_factor);
+    for (std::size_t i = 0; i < f.scans.size(); ++i) {
+        const auto& s = f.scans[i];
+        const Eigen::Vector3d t = s.T_world_sensor.translation();
+        const Eigen::Vector3d rpy = roll_pitch_yaw(s.T_world_sensor.linear()) * kDegPerRad;
+        const auto& r = f.residual[i];
+        out += fmt::format(
+            "  scan {} '{}': {} points, sensor at ({:.3f}, {:.3f}, {:.3f}) m, rpy ({:.2f}, {:.2f}, "
+            "{:.2f}) deg, alpha {:.4f} deg\n",
+            i, s.name, s.points, t.x(), t.y(), t.z(), shown(rpy.x(), 2), shown(rpy.y(), 2),
+            shown(rpy.z(), 2), s.alpha_rad * kDegPerRad);
+        out += fmt::format(
+            "    {} instances ({} bytes); {} cells coded directly in {} bands ({} bytes), steps "
+            "{:.4f} deg, log range {:.5f}\n",
+            f.instances[i].count, f.instances[i].bytes.size(), r.cells(), r.bands.size(), r.bytes(),
+            r.grid.azimuth_step_rad * kDegPerRad, r.grid.log_range_step);
+    }
+    out += "  sections (bytes incl. the 16-byte section header):\n";
+    for (const auto& sec : sections)
+        out += fmt::format("    {} {:>10}  {:5.1f} %\n", sec.tag, sec.bytes,
+                           file_bytes > 0 ? 100.0 * static_cast<double>(sec.bytes) /
+                                                static_cast<double>(file_bytes)
+                                          : 0.0);
+    out += "    header 12\n  config (keys that differ from the writer's defaults):\n";
+    if (f.config_yaml.empty()) out += "    (none)\n";
+    std::size_t at = 0;
+    while (at < f.config_yaml.size()) {
+        const std::size_t end = f.config_yaml.find('\n', at);
+        out += "    " +
+               f.config_yaml.substr(at, end == std::string::npos ? std::string::npos : end - at) +
+               "\n";
+        if (end == std::string::npos) break;
+        at = end + 1;
+    }
+    return out;
+}
+
 }  // namespace recur3d::pipeline
