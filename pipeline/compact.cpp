@@ -85,6 +85,7 @@ CompactResult compress_model(const CompactInput& in, const CodecConfig& config) 
     f.writer = in.writer;
     f.config_yaml = in.config_yaml;
     f.quantization = config.quantization;
+    f.alphabet.hash = io::content_hash(f.alphabet.bytes);
     for (std::size_t s = 0; s < data.scans.size(); ++s)
         f.scans.push_back(scan_info(data.scans[s], in.sigma_alpha[s], in.lambda));
 

@@ -100,8 +100,9 @@ CompressOutcome compress_dataset(const Dataset& data,
             "compress: {} words, {} instances: {} bytes; every point coded directly: {} bytes",
             model.file.alphabet.words.size(), model.file.model.instances.size(),
             with_words.bytes.size(), direct.bytes.size());
-        // The least rate found: a model that does not pay for itself is not used.
-        if (with_words.bytes.size() < direct.bytes.size()) {
+        // The least rate found: a learned model that does not pay for itself is not used; a given
+        // alphabet (--alphabet) is, as asked.
+        if (!request.alphabet_path.empty() || with_words.bytes.size() < direct.bytes.size()) {
             out.compact = std::move(with_words);
             out.instances = model.file.model.instances.size();
         } else {

@@ -86,7 +86,9 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     std::uint64_t alphabet_file_bytes = 0;
     io::R3dFile file = outcome.compact.file;
     std::vector<std::uint8_t> bytes = outcome.compact.bytes;
-    if (!o.link_alphabet.empty()) {
+    if (!o.link_alphabet.empty() && file.alphabet.words == 0) {
+        spdlog::warn("--link-alphabet: the file uses no words, so there is no alphabet to link");
+    } else if (!o.link_alphabet.empty()) {
         // The alphabet in its own file, referenced by content hash: shared by many .r3d files.
         alphabet_file_bytes = io::write_r3a(o.link_alphabet, file.alphabet);
         file.alphabet.link = std::filesystem::path(o.link_alphabet).filename().string();

@@ -1,6 +1,7 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 // `simulate` and `demo`.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -12,7 +13,9 @@
 
 #include "io/hdf5_dataset.hpp"
 #include "io/ply.hpp"
+#include "io/r3d_file.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/compress.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/experiment.hpp"
 #include "pipeline/inspect.hpp"
@@ -20,6 +23,8 @@
 #include "pipeline/render_command.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
+#include "stages/likelihood.hpp"
+#include "stages/metrics.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -62,7 +67,58 @@ std::string preset_list() {
     return names;
 }
 
-// simulate → inspect → learn (flow graph) → reduce → evaluate → PLY + PNG → paper comparison.
+// The main job on the scene: compress it, decode the file, and measure the decoded points;
+// the size beside the raw float32 points and their gzip.
+void demo_compress(const Dataset& data,
+                   const PipelineConfig& config,
+                   const std::filesystem::path& dir,
+                   const std::string& data_path,
+                   const GlobalOptions& global) {
+    const auto t0 = std::chrono::steady_clock::now();
+    CompressRequest request;
+    request.input_path = data_path;
+    request.model_path = (dir / "corridor_person.model.h5").string();
+    request.resume = ResumePolicy::kAuto;
+    request.show_progress = !global.quiet;
+    const CompressOutcome c = compress_dataset(data, config, request);
+    const std::string r3d = (dir / "corridor_person.r3d").string();
+    const std::uint64_t bytes = io::write_r3d(r3d, c.compact.file);
+    const double encode_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto t1 = std::chrono::steady_clock::now();
+    const Dataset decoded = decompress(io::read_r3d(r3d));
+    const double decode_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    PointCloud points;
+    for (const Scan& s : decoded.scans)
+        points.insert(points.end(), s.points.begin(), s.points.end());
+    io::write_ply((dir / "corridor_person_decoded.ply").string(), points, nullptr,
+                  io::PlyEncoding::kBinaryLittleEndian);
+    const DataCloud cloud(data);
+    const auto sigmas = compute_sigmas(data, config.likelihood);
+    const CoverageAt at1 = coverage(cloud.points(), sigmas, points, 1.0);
+    const CoverageAt at2 = coverage(cloud.points(), sigmas, points, 2.0);
+    const auto raw = static_cast<double>(12 * cloud.size());
+    const auto gz = static_cast<double>(zlib_size(cloud_binary(cloud.points()), 6));
+    std::cout << fmt::format(
+        "\nCompressed {} ({} points):\n"
+        "  raw float32 xyz   {:>9} bytes  100.0 %\n"
+        "  gzip -6 of that   {:>9.0f} bytes  {:5.1f} %\n"
+        "  recur3d .r3d      {:>9} bytes  {:5.1f} %  ({:.2f} bits a point; {})\n"
+        "  decoded: {} points; inliers {:.1f} % / outliers {:.1f} % at sigma, {:.1f} % / {:.1f} % "
+        "at 2 sigma (target {:.0f} % at sigma)\n"
+        "  encode {:.2f} s, decode {:.3f} s\n",
+        r3d, cloud.size(), 12 * cloud.size(), gz, 100.0 * gz / raw, bytes,
+        100.0 * static_cast<double>(bytes) / raw,
+        8.0 * static_cast<double>(bytes) / static_cast<double>(cloud.size()),
+        c.instances > 0 ? fmt::format("{} instances", c.instances)
+                        : std::string("every point coded directly"),
+        points.size(), 100.0 * at1.inlier_rate, 100.0 * at1.outlier_rate, 100.0 * at2.inlier_rate,
+        100.0 * at2.outlier_rate, 100.0 * config.codec.residual.target_inliers, encode_s, decode_s);
+}
+
+// simulate → inspect → compress → decompress → measure; then the paper's procedure: learn
+// (flow graph) → reduce → evaluate → PLY + PNG → Table I comparison.
 int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     const PipelineConfig config = o.config.resolve();
     const std::filesystem::path dir(o.out_dir);
@@ -71,6 +127,10 @@ int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     // Inspect what the file holds, not the in-memory copy: this also checks the file.
     const Dataset data = io::read_dataset_h5(data_path);
     std::cout << inspect_report(data, data_path) << std::flush;
+    demo_compress(data, config, dir, data_path, global);
+    std::cout
+        << "\nThe paper's procedure on the same scene (learn an alphabet, reduce, evaluate):\n"
+        << std::flush;
 
     Experiment run;
     run.name = "corridor_person";
