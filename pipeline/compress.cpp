@@ -79,6 +79,7 @@ CompressOutcome compress_dataset(const Dataset& data,
         e.resume = request.resume;
         e.serial = request.serial;
         e.show_progress = request.show_progress;
+        e.metrics = false;  // the compact file is measured, not the model
         t0 = std::chrono::steady_clock::now();
         const ExperimentResult model = run_experiment(e, data, request.input_path);
         out.learn_s = seconds_since(t0);

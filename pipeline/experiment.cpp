@@ -241,6 +241,7 @@ ExperimentResult run_experiment(const Experiment& e,
     options.input_path = data_path;
     options.show_progress = e.show_progress;
     options.fixed_alphabet = alphabet.get();
+    options.metrics = e.metrics;
     std::unique_ptr<io::Checkpoint> resume;
     if (!alphabet) {  // encoding has no rounds, so nothing to checkpoint
         options.checkpoints.path = e.files.checkpoint.empty() ? e.files.model.string() + ".ckpt"
@@ -275,12 +276,17 @@ ExperimentResult run_experiment(const Experiment& e,
     spdlog::info("{}: wrote {}; features: {} ({} interest, {} uniform)", e.name,
                  e.files.model.string(), run.feature_count, run.features.interest,
                  run.features.uniform);
-    spdlog::info(
-        "{}: |A| {}, |M| {}, compression {:.1f} %, inliers/outliers {:.1f}/{:.1f} % at "
-        "2 sigma ({:.1f}/{:.1f} % at sigma), {:.1f} s",
-        e.name, m.alphabet_size, m.instances, 100.0 * m.compression_rate,
-        100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
-        100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate, model_runtime_s(run.file));
+    if (run.file.has_metrics)
+        spdlog::info(
+            "{}: |A| {}, |M| {}, compression {:.1f} %, inliers/outliers {:.1f}/{:.1f} % at "
+            "2 sigma ({:.1f}/{:.1f} % at sigma), {:.1f} s",
+            e.name, m.alphabet_size, m.instances, 100.0 * m.compression_rate,
+            100.0 * m.at_2sigma.inlier_rate, 100.0 * m.at_2sigma.outlier_rate,
+            100.0 * m.at_sigma.inlier_rate, 100.0 * m.at_sigma.outlier_rate,
+            model_runtime_s(run.file));
+    else
+        spdlog::info("{}: |A| {}, |M| {}, {:.1f} s", e.name, run.file.alphabet.words.size(),
+                     run.file.model.instances.size(), model_runtime_s(run.file));
     result.file = std::move(run.file);
     result.reconstruction = std::move(run.reconstruction);
     result.features = run.features;

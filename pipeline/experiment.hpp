@@ -99,6 +99,7 @@ struct Experiment {
     /// Without it the model file is overwritten.
     bool reuse_finished = false;
     bool serial = false;  ///< run_serial instead of the flow graph (same output)
+    bool metrics = true;  ///< compute the model's metrics (compress measures its file instead)
     bool show_progress = true;
     /// For tests: raise SIGINT right after this learning round, so an interruption happens at a
     /// known point (0 = never). Only for runs that checkpoint (learning, not encoding).

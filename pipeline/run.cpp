@@ -84,9 +84,11 @@ void finish(const AlphabetLearner& learner,
     f.alphabet = learner.alphabet();
     f.model = learner.model();
     result.reconstruction = learner.reconstruction();
-    f.metrics = compute_metrics(learner.cloud(), learner.sigmas(), f.alphabet, f.model,
-                                result.reconstruction, config.metrics);
-    f.has_metrics = true;
+    if (options.metrics) {
+        f.metrics = compute_metrics(learner.cloud(), learner.sigmas(), f.alphabet, f.model,
+                                    result.reconstruction, config.metrics);
+        f.has_metrics = true;
+    }
     add_timing(result, "metrics",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 

@@ -21,6 +21,7 @@ struct RunOptions {
     const Alphabet* fixed_alphabet = nullptr;  ///< encode: model with this alphabet, learn nothing
     RoundCallback on_round;                    ///< after every learning round
     CheckpointOptions checkpoints;             ///< checkpoint file, interval, state to resume from
+    bool metrics = true;  ///< the model's metrics (inliers, outliers, rates); compress skips them
 };
 
 /// What a run produces: the model file contents and R̂ (for the PLY).

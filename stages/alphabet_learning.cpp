@@ -9,6 +9,8 @@
 #include <cmath>
 #include <string>
 
+#include "stages/hash.hpp"
+
 namespace recur3d {
 namespace {
 
@@ -181,17 +183,40 @@ bool AlphabetLearner::instance_pays(std::uint32_t feature, const Word& w) const 
     if (settings_.likelihood.criterion != Criterion::kBytes) return true;
     const double needed =
         settings_.likelihood.bits_per_instance / settings_.likelihood.bits_per_point;
-    if (static_cast<double>(w.points.size()) * 8.0 < needed) return false;  // cannot reach it
     const Eigen::Isometry3d& T = instances().pose(feature);
+    // Distinct data points near the placed word points, counted until they are enough: an open
+    // table of the indices seen (most instances that pay reach the count after a few points).
+    std::vector<std::uint32_t> seen(64, kNoWord);
+    std::size_t distinct = 0;
     std::vector<std::pair<std::uint32_t, std::int64_t>> near;
-    for (const Point3f& s : w.points) bands_.gather(place(T, s), 1, near);
-    std::vector<std::uint32_t> points;
-    points.reserve(near.size());
-    for (const auto& [i, weight] : near) points.push_back(i);
-    std::sort(points.begin(), points.end());
-    const auto explained =
-        static_cast<double>(std::unique(points.begin(), points.end()) - points.begin());
-    return explained > needed;
+    for (const Point3f& s : w.points) {
+        near.clear();
+        bands_.gather(place(T, s), 1, near);
+        for (const auto& [i, weight] : near) {
+            if (2 * (distinct + 1) > seen.size()) {  // keep the load at most 1/2
+                std::vector<std::uint32_t> bigger(2 * seen.size(), kNoWord);
+                for (std::uint32_t v : seen)
+                    if (v != kNoWord)
+                        for (std::size_t k = mix64(v) & (bigger.size() - 1);;
+                             k = (k + 1) & (bigger.size() - 1))
+                            if (bigger[k] == kNoWord) {
+                                bigger[k] = v;
+                                break;
+                            }
+                seen.swap(bigger);
+            }
+            for (std::size_t k = mix64(i) & (seen.size() - 1);; k = (k + 1) & (seen.size() - 1)) {
+                if (seen[k] == i) break;
+                if (seen[k] == kNoWord) {
+                    seen[k] = i;
+                    ++distinct;
+                    break;
+                }
+            }
+        }
+        if (static_cast<double>(distinct) > needed) return true;
+    }
+    return false;
 }
 
 BicTerms AlphabetLearner::evaluate_from_scratch(std::uint32_t candidate_feature) const {
