@@ -49,6 +49,9 @@ likelihood:
   window_sigmas: 3.0
   floor_shift_nats: 0.0
   criterion: "bic"
+  bits_per_word_point: 16.0
+  bits_per_instance: 40.0
+  bits_per_point: 3.0
 learning:
   candidates_per_round: 1
   max_candidates: 500
@@ -70,6 +73,16 @@ simulator:
   alpha_v_deg: 0.5
   fov_h_deg: 0.0
   fov_v_deg: 0.0
+codec:
+  target_inliers: 0.95
+  band_cells: 65536
+  position_factor: 0.15
+  rotation_factor: 0.15
+  word_step_m: 0.0
+  cross_scan: true
+  words: "none"
+  bytes_criterion: true
+  coverage_sigmas: 0.9
 # How a run goes and how its pictures look: neither changes a number of the model, so a run
 # resumed or reused with other values here is the same run.
 run:

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/codec_config.hpp"
 #include "io/input_config.hpp"
 #include "render/render.hpp"
 #include "sim/simulator.hpp"
@@ -60,6 +61,7 @@ struct PipelineConfig {
     ReductionConfig reduction;            ///< instance reduction (sec. III-D)
     MetricsConfig metrics;                ///< evaluation
     SimulatorConfig simulator;            ///< `simulate` and `demo`: sensor noise, range, α, FOV
+    codec::CodecConfig codec;             ///< the compact file: rate control, quantisation
     RunConfig run;                        ///< scans in flight, checkpoint interval
     RenderConfig render;                  ///< point size and shading of the pictures
 
@@ -77,6 +79,7 @@ struct PipelineConfig {
         v("reduction", reduction);
         v("metrics", metrics);
         v("simulator", simulator);
+        v("codec", codec);
         v("run", run);
         v("render", render);
     }

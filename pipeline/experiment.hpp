@@ -99,6 +99,7 @@ struct Experiment {
     /// Without it the model file is overwritten.
     bool reuse_finished = false;
     bool serial = false;  ///< run_serial instead of the flow graph (same output)
+    bool metrics = true;  ///< compute the model's metrics (compress measures its file instead)
     bool show_progress = true;
     /// For tests: raise SIGINT right after this learning round, so an interruption happens at a
     /// known point (0 = never). Only for runs that checkpoint (learning, not encoding).
@@ -110,8 +111,10 @@ struct ExperimentResult {
     io::ModelFile file;             ///< the model file's contents (read back if it was reused)
     Reconstruction reconstruction;  ///< R̂ (empty if reused)
     FeatureCounts features;         ///< feature totals (zero if reused)
-    std::string data_path;          ///< the data set that was modelled (cache file for presets)
-    bool reused = false;  ///< the model file was there already and matched: nothing was rerun
+    /// Features of scan s are [feature_scan_begin[s], feature_scan_begin[s + 1]) (empty if reused).
+    std::vector<std::size_t> feature_scan_begin;
+    std::string data_path;  ///< the data set that was modelled (cache file for presets)
+    bool reused = false;    ///< the model file was there already and matched: nothing was rerun
 };
 
 /// Loads the input (load_experiment_input; presets cached in `cache_dir`) and runs it.

@@ -21,6 +21,7 @@ struct RunOptions {
     const Alphabet* fixed_alphabet = nullptr;  ///< encode: model with this alphabet, learn nothing
     RoundCallback on_round;                    ///< after every learning round
     CheckpointOptions checkpoints;             ///< checkpoint file, interval, state to resume from
+    bool metrics = true;  ///< the model's metrics (inliers, outliers, rates); compress skips them
 };
 
 /// What a run produces: the model file contents and R̂ (for the PLY).
@@ -29,6 +30,8 @@ struct RunResult {
     Reconstruction reconstruction;
     FeatureCounts features;  ///< totals over all scans
     std::size_t feature_count = 0;
+    /// Features of scan s are [feature_scan_begin[s], feature_scan_begin[s + 1]).
+    std::vector<std::size_t> feature_scan_begin;
 };
 
 /// The learner's settings from the config (δ from features.delta_m).

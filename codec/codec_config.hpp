@@ -1,0 +1,58 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <stdexcept>
+
+#include "codec/instance_coder.hpp"
+#include "codec/residual_coder.hpp"
+#include "stages/enum_names.hpp"
+
+namespace recur3d::codec {
+
+/// What the compact file codes besides the points it codes directly.
+enum class WordMode { kLearn, kNone };
+inline constexpr EnumName<WordMode> kWordModeNames[] = {{WordMode::kLearn, "learn"},
+                                                        {WordMode::kNone, "none"}};
+constexpr std::span<const EnumName<WordMode>> enum_names(WordMode) { return kWordModeNames; }
+
+/// The `codec:` section of the config: how the compact file (.r3d) is made.
+struct CodecConfig {
+    ResidualConfig residual;            ///< rate control of the directly coded points
+    InstanceQuantization quantization;  ///< steps of instance poses and word points
+    /// A scan's points already explained by earlier scans' decoded points are not coded again.
+    bool cross_scan = true;
+    /// "none": every point is coded directly, no alphabet (the default: on the real scans no
+    /// learned model paid for itself, results/codecs); "learn": learn words with the bytes
+    /// criterion and code their instances where that makes the file smaller. --alphabet always
+    /// uses the given words.
+    WordMode words = WordMode::kNone;
+    /// compress learns with the bytes criterion (likelihood.criterion = bytes, window =
+    /// coverage_sigmas, bits_per_point measured by coding every point directly first); false =
+    /// the likelihood section as configured (e.g. the paper's BIC).
+    bool bytes_criterion = true;
+    /// With the bytes criterion: an instance explains a data point within this many σ_i (below 1,
+    /// so the quantised instances still explain them at σ); 0.5..1.
+    double coverage_sigmas = 0.9;
+
+    template <class V>
+    void visit(V& v) {
+        v("target_inliers", residual.target_inliers);
+        v("band_cells", residual.band_cells);
+        v("position_factor", quantization.position_factor);
+        v("rotation_factor", quantization.rotation_factor);
+        v("word_step_m", quantization.word_step_m);
+        v("cross_scan", cross_scan);
+        v("words", words);
+        v("bytes_criterion", bytes_criterion);
+        v("coverage_sigmas", coverage_sigmas);
+    }
+    void validate() const {
+        residual.validate();
+        quantization.validate();
+        if (!(coverage_sigmas >= 0.5 && coverage_sigmas <= 1.0))
+            throw std::invalid_argument("coverage_sigmas must be in [0.5, 1]");
+    }
+};
+
+}  // namespace recur3d::codec

@@ -1,0 +1,67 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// The compact file from a model: the alphabet's word points and the instances quantised and
+// coded, then, scan by scan, the data points that nothing decoded so far explains within σ_i
+// (the residual) coded directly; and back. Pure in-memory work: the commands read and write.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "codec/codec_config.hpp"
+#include "codec/instance_coder.hpp"
+#include "codec/residual_coder.hpp"
+#include "io/r3d_file.hpp"
+#include "stages/types.hpp"
+
+namespace recur3d::pipeline {
+
+using codec::CodecConfig;
+
+/// What compress needs: the data, its σ_i (DataCloud order: scan by scan), a model of it.
+struct CompactInput {
+    const Dataset* data = nullptr;
+    std::span<const double> sigmas;                ///< σ_i of every point, scan by scan
+    std::span<const double> sigma_alpha;           ///< per scan: the α σ uses
+    double lambda = 1.0;                           ///< σ factor λ
+    const Alphabet* alphabet = nullptr;            ///< may be empty (no words)
+    const Model* model = nullptr;                  ///< instances (may be empty)
+    std::span<const std::uint32_t> instance_scan;  ///< scan of each model instance
+    double epsilon_m = 0.0;                        ///< ε of R̂ (for the decoded instance points)
+    std::string writer;                            ///< "recur3d VERSION"
+    std::string config_yaml;                       ///< stored in the file
+};
+
+/// Per scan: what the file spends and what it explains.
+struct CompactScanReport {
+    std::string name;
+    std::size_t points = 0;                ///< N_s
+    std::size_t instances = 0;             ///< instances of the scan
+    std::size_t instance_bytes = 0;        ///< their stream
+    std::size_t covered_by_instances = 0;  ///< points within σ_i of a decoded instance point
+    std::size_t covered_by_earlier = 0;    ///< points within σ_i of earlier scans' points
+    codec::ResidualReport residual;        ///< rate control
+    std::size_t residual_bytes = 0;
+};
+
+/// The file and what went into it.
+struct CompactResult {
+    io::R3dFile file;
+    std::vector<io::R3dSection> sections;  ///< bytes per section as serialised
+    std::vector<std::uint8_t> bytes;       ///< the serialised file
+    std::vector<CompactScanReport> scans;
+};
+
+/// Builds the compact file. Deterministic whatever the thread count.
+CompactResult compress_model(const CompactInput& input, const CodecConfig& config);
+
+/// The decoded data set: per scan the points (instance points of the scan's instances, then
+/// the residual), world frame, with the sensor pose and α from the file.
+Dataset decompress(const io::R3dFile& file, const codec::DecodedAlphabet* linked = nullptr);
+
+/// The word points of a file's alphabet (embedded, or `linked` if the file links one).
+codec::DecodedAlphabet file_alphabet(const io::R3dFile& file, const codec::DecodedAlphabet* linked);
+
+}  // namespace recur3d::pipeline

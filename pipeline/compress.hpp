@@ -1,0 +1,48 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// compress: a model of the data (learned with the bytes criterion, encoded with a known
+// alphabet, or none), then the compact file from it (pipeline/compact). The learning goes
+// through the one run path (run_experiment), with its progress, checkpoints and resume.
+#pragma once
+
+#include <string>
+
+#include "pipeline/compact.hpp"
+#include "pipeline/config.hpp"
+#include "pipeline/experiment.hpp"
+
+namespace recur3d::pipeline {
+
+/// What the command asks for besides the config.
+struct CompressRequest {
+    std::string input_path;     ///< the data set's path (recorded in the model file)
+    std::string alphabet_path;  ///< "" = learn (if codec.words is learn); else a model file's
+    std::string model_path;     ///< the model file of the learning run (kept: its alphabet can
+                                ///< encode other scans with --alphabet); "" = none is written
+    ResumePolicy resume = ResumePolicy::kRefuse;
+    bool show_progress = true;
+    bool serial = false;  ///< the serial driver instead of the flow graph
+};
+
+/// The compact file and how it was made.
+struct CompressOutcome {
+    CompactResult compact;
+    std::size_t instances = 0;           ///< instances in the file
+    double inliers_estimate = 0.0;       ///< share of points rate control counted within σ_i
+    double bits_per_point_direct = 0.0;  ///< bits a point when every point is coded directly
+    std::size_t direct_bytes = 0;        ///< size of that file (0 if it was not made)
+    bool words_dropped = false;          ///< the model's file was not smaller: coded directly
+    double learn_s = 0.0;                ///< features, learning and reduction
+    double codec_s = 0.0;                ///< quantisation, coding, rate control
+};
+
+/// Runs the model stage as configured and builds the compact file.
+CompressOutcome compress_dataset(const Dataset& data,
+                                 const PipelineConfig& config,
+                                 const CompressRequest& request);
+
+/// The config text a compact file stores: the keys that differ from the defaults of this
+/// version, as flat `section.key: value` lines (the decoder needs none of them).
+std::string compact_config_text(const PipelineConfig& config);
+
+}  // namespace recur3d::pipeline
