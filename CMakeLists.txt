@@ -41,6 +41,7 @@ add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(codec)
 add_subdirectory(io)
+add_subdirectory(web)
 add_subdirectory(pipeline)
 
 if(BUILD_TESTING)

@@ -4,7 +4,7 @@ file(GLOB RECUR3D_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 list(REMOVE_ITEM RECUR3D_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(recur3d_pipeline STATIC ${RECUR3D_PIPELINE_SOURCES})
 target_link_libraries(recur3d_pipeline
-    PUBLIC recur3d_io recur3d_codec recur3d_sim recur3d_render recur3d_stages spdlog::spdlog CLI11::CLI11
+    PUBLIC recur3d_io recur3d_web recur3d_codec recur3d_sim recur3d_render recur3d_stages spdlog::spdlog CLI11::CLI11
     PRIVATE yaml-cpp ZLIB::ZLIB)
 target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}"
     RECUR3D_BUILT_FROM="${PROJECT_SOURCE_DIR}")

@@ -48,5 +48,6 @@ void register_features_commands(CLI::App& app, const GlobalOptions& global, Acti
 void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void register_sweep_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void register_compress_commands(CLI::App& app, const GlobalOptions& global, Action& action);
+void register_view_command(CLI::App& app, const GlobalOptions& global, Action& action);
 
 }  // namespace recur3d::pipeline

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     register_reproduce_command(app, global, action);
     register_sweep_command(app, global, action);
     register_compress_commands(app, global, action);
+    register_view_command(app, global, action);
 
     try {
         app.parse(argc, argv);

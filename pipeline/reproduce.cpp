@@ -22,6 +22,7 @@
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/report.hpp"
+#include "pipeline/view_command.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -325,6 +326,7 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
         row.result = run_experiment(e, options.out / "data");
         models[entry.name] = e.files.model;
         if (options.plots) write_plots(options.out, row);
+        if (options.pages) write_experiment_view(e, row.result, options.out / "data");
         rows.push_back(std::move(row));
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -341,6 +343,7 @@ std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& op
         info.quick_settings += (info.quick_settings.empty() ? "" : ", ") + o;
     write_table1(options.out, rows, info, plan.quick);
     write_rebuild(options.out, rows, info);
+    write_reproduce_index(options.out, rows);
     spdlog::info("reproduce: wrote {}/table1.md, table1.csv, rebuild.md in {}",
                  options.out.string(), Progress::format_duration(info.wall_s));
     return rows;
@@ -353,6 +356,7 @@ void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Acti
         std::string real_data;
         bool quick = false;
         bool no_plots = false;
+        bool no_pages = false;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand(
@@ -368,6 +372,7 @@ void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Acti
     cmd->add_option("--real-data", o->real_data,
                     "folder of the real scans (default: the plan's real_data)");
     cmd->add_flag("--no-plots", o->no_plots, "skip the matplotlib plots");
+    cmd->add_flag("--no-pages", o->no_pages, "skip the interactive pages (NAME_view.html)");
     cmd->callback([o, &global, &action] {
         action = [o, &global] {
             const std::filesystem::path plan_path =
@@ -382,6 +387,7 @@ void register_reproduce_command(CLI::App& app, const GlobalOptions& global, Acti
             options.quick = o->quick;
             options.show_progress = !global.quiet;
             options.plots = !o->no_plots;
+            options.pages = !o->no_pages;
             options.real_data = o->real_data;
             reproduce(plan, options);
             return 0;

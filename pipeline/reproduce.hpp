@@ -64,6 +64,7 @@ struct ReproduceOptions {
     bool quick = false;
     bool show_progress = true;
     bool plots = true;                ///< run scripts/plot_model.py for each model
+    bool pages = true;                ///< write NAME_view.html for each model (recur3d view)
     std::filesystem::path real_data;  ///< overrides the plan's real_data if not empty
 };
 

@@ -11,6 +11,7 @@ packages=(
     libtbb-dev libeigen3-dev libnanoflann-dev libhdf5-dev libspdlog-dev libcli11-dev
     libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev liblzf-dev zlib1g-dev
     python3 python3-numpy python3-matplotlib python3-h5py draco
+    chromium  # the browser tests of `recur3d view` (web/README.md)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -18,12 +19,27 @@ for p in "${packages[@]}"; do
         missing+=("$p")
     fi
 done
+# Node.js and npm build the page template of `recur3d view` (web/); any node >= 18 will do, so
+# a machine that has them from elsewhere (e.g. NodeSource's nodejs, which bundles npm) keeps them.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
     echo "setup: installing ${missing[*]}"
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# three.js, esbuild and playwright-core at the versions of web/package-lock.json, before CMake
+# (which builds the page template from them); again only when the lock file changed.
+if [ ! -f web/node_modules/.package-lock.json ] ||
+    [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
+    echo "setup: npm ci in web/"
+    if ! (cd web && npm ci --no-audit --no-fund --loglevel=error); then
+        echo "setup: npm ci in web/ failed (needs the npm registry)" >&2
+        exit 1
+    fi
 fi
 
 build_type="${RECUR3D_BUILD_TYPE:-Release}"
