@@ -121,10 +121,9 @@ bool is_r3d(const std::string& path) {
     if (!in) throw std::runtime_error(path + ": cannot open");
     std::array<char, 4> magic{};
     in.read(magic.data(), magic.size());
-    return in.gcount() == 4 && std::equal(magic.begin(), magic.end(), io::kR3dMagic.begin(),
-                                          [](char a, std::uint8_t b) {
-                                              return static_cast<std::uint8_t>(a) == b;
-                                          });
+    return in.gcount() == 4 &&
+           std::equal(magic.begin(), magic.end(), io::kR3dMagic.begin(),
+                      [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; });
 }
 
 struct ViewOptions {
@@ -241,8 +240,8 @@ ViewPage model_view_page(const io::ModelFile& model,
         page.metrics = metric_rows(RunNumbers::of_file(model));
     } else if (data != nullptr) {
         const Evaluation e = evaluate_model(model, *data, config);
-        page.metrics = metric_rows(
-            RunNumbers{model, e.metrics, e.bic.bic, e.bic.log_likelihood, e.bic.k});
+        page.metrics =
+            metric_rows(RunNumbers{model, e.metrics, e.bic.bic, e.bic.log_likelihood, e.bic.k});
     } else {
         page.metrics = {{"|A|", std::to_string(model.alphabet.words.size())},
                         {"|M|", thousands(model.model.instances.size())},
@@ -263,7 +262,8 @@ ViewPage r3d_view_page(const io::R3dFile& file,
     page.subtitle = "compact file: " + file_label + (data ? "\ninput: " + data_label : "");
     const Dataset decoded = decompress(file, linked);
     PointCloud points;
-    for (const Scan& s : decoded.scans) points.insert(points.end(), s.points.begin(), s.points.end());
+    for (const Scan& s : decoded.scans)
+        points.insert(points.end(), s.points.begin(), s.points.end());
 
     // Which decoded points are instance points, and of which word: the decoded instances
     // placed again (Eq. 2, every word point), each decoded point labelled with the word of the
@@ -304,7 +304,8 @@ ViewPage r3d_view_page(const io::R3dFile& file,
                 layer.ids[i] = placed_word[n.index];
         });
         layer.colouring = ViewColouring::kWord;
-        layer.note = "instance points: most frequent word yellow, others blue; coded directly: green";
+        layer.note =
+            "instance points: most frequent word yellow, others blue; coded directly: green";
     }
     std::vector<PointCloud> word_points(alphabet.words.begin(), alphabet.words.end());
     add_words(page, word_points, instances, alphabet.delta_m);
@@ -387,14 +388,15 @@ std::filesystem::path write_experiment_view(const Experiment& e,
     return path;
 }
 
-void write_reproduce_index(const std::filesystem::path& out, const std::vector<ReproduceRow>& rows) {
+void write_reproduce_index(const std::filesystem::path& out,
+                           const std::vector<ReproduceRow>& rows) {
     namespace fs = std::filesystem;
     const auto link = [&out](const fs::path& file, const std::string& text) -> std::string {
         if (!fs::exists(out / file)) return "";
         return "<a href=\"" + html_text(file.generic_string()) + "\">" + html_text(text) + "</a> ";
     };
     constexpr std::string_view kColumns[] = {"alphabet_size", "instances", "compression_rate",
-                                             "inliers", "outliers", "inliers_2sigma",
+                                             "inliers",       "outliers",  "inliers_2sigma",
                                              "runtime_s"};
     std::ostringstream h;
     h << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
@@ -434,8 +436,8 @@ void write_reproduce_index(const std::filesystem::path& out, const std::vector<R
           << link(fs::path("plots") / (name + "_bic.png"), "BIC")
           << link(fs::path("plots") / (name + "_instances.png"), "instances") << "</td><td>";
         if (fs::exists(out / (name + "_recon.png")))
-            h << "<a href=\"" << html_text(name) << "_view.html\"><img src=\""
-              << html_text(name) << "_recon.png\" alt=\"" << html_text(name) << "\"></a>";
+            h << "<a href=\"" << html_text(name) << "_view.html\"><img src=\"" << html_text(name)
+              << "_recon.png\" alt=\"" << html_text(name) << "\"></a>";
         h << "</td></tr>\n";
     }
     h << "</table>\n</body></html>\n";

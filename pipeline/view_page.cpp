@@ -40,8 +40,8 @@ void append_json_number(std::string& out, std::uint64_t v) {
 }
 
 void append_rgb(std::string& out, const ViewRgb& c) {
-    out += '[' + std::to_string(c[0]) + ',' + std::to_string(c[1]) + ',' + std::to_string(c[2]) +
-           ']';
+    out +=
+        '[' + std::to_string(c[0]) + ',' + std::to_string(c[1]) + ',' + std::to_string(c[2]) + ']';
 }
 
 void append_vec3(std::string& out, const Eigen::Vector3d& v) {
@@ -96,8 +96,8 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
     out.reserve(4 * ((bytes.size() + 2) / 3));
     std::size_t i = 0;
     for (; i + 3 <= bytes.size(); i += 3) {
-        const std::uint32_t v = (std::uint32_t{bytes[i]} << 16) |
-                                (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+        const std::uint32_t v =
+            (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
         out += kAlphabet[(v >> 18) & 63];
         out += kAlphabet[(v >> 12) & 63];
         out += kAlphabet[(v >> 6) & 63];
@@ -125,14 +125,26 @@ std::string json_string(std::string_view text) {
         const auto c = static_cast<unsigned char>(text[i]);
         if (c < 0x80) {
             switch (c) {
-                case '"': out += "\\\""; break;
-                case '\\': out += "\\\\"; break;
-                case '\n': out += "\\n"; break;
-                case '\t': out += "\\t"; break;
-                case '\r': out += "\\r"; break;
+                case '"':
+                    out += "\\\"";
+                    break;
+                case '\\':
+                    out += "\\\\";
+                    break;
+                case '\n':
+                    out += "\\n";
+                    break;
+                case '\t':
+                    out += "\\t";
+                    break;
+                case '\r':
+                    out += "\\r";
+                    break;
                 case '<':
                 case '>':
-                case '&': hex4(c); break;
+                case '&':
+                    hex4(c);
+                    break;
                 default:
                     if (c < 0x20 || c == 0x7f)
                         hex4(c);
@@ -173,12 +185,23 @@ std::string html_text(std::string_view text) {
     out.reserve(text.size());
     for (const char c : text) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&#39;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&#39;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -203,9 +226,9 @@ std::vector<std::uint32_t> view_order(std::size_t n, std::uint64_t seed) {
 
 std::string render_view_page(const ViewPage& page, std::string_view html_template) {
     if (count_of(html_template, kTitleMarker) != 1 || count_of(html_template, kDataMarker) != 1)
-        throw std::invalid_argument(
-            "the view page template must hold " + std::string(kTitleMarker) + " and " +
-            std::string(kDataMarker) + " once each (rebuild it: node web/build.mjs)");
+        throw std::invalid_argument("the view page template must hold " +
+                                    std::string(kTitleMarker) + " and " + std::string(kDataMarker) +
+                                    " once each (rebuild it: node web/build.mjs)");
     for (std::size_t i = 0; i < page.layers.size(); ++i) {
         check_layer(page.layers[i]);
         for (std::size_t k = 0; k < i; ++k)
@@ -263,7 +286,8 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
     for (std::size_t li = 0; li < page.layers.size(); ++li) {
         const ViewLayer& l = page.layers[li];
         // Written in a fixed random order: the first k points are a uniform sample.
-        const std::vector<std::uint32_t> order = view_order(l.points.size(), 0x7265637572336400ull + li);
+        const std::vector<std::uint32_t> order =
+            view_order(l.points.size(), 0x7265637572336400ull + li);
         std::vector<float> xyz(3 * l.points.size());
         for (std::size_t i = 0; i < order.size(); ++i) {
             const Point3f r = rel(l.points[order[i]]);
@@ -292,8 +316,8 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
                        kColouring[static_cast<int>(l.colouring)] + "\",\"colour\":";
         append_rgb(layers_json, l.colour);
         layers_json += ",\"visible\":" + std::string(l.visible ? "true" : "false") +
-                       ",\"points\":" + std::to_string(l.points.size()) + ",\"positions\":" +
-                       json_string(l.key + "_xyz") +
+                       ",\"points\":" + std::to_string(l.points.size()) +
+                       ",\"positions\":" + json_string(l.key + "_xyz") +
                        ",\"ids\":" + (ids_name.empty() ? "null" : json_string(ids_name)) + "}";
     }
     layers_json += "]";
@@ -309,7 +333,8 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
                       ",\"instances\":" + std::to_string(w.instances) +
                       ",\"points\":" + std::to_string(w.points.size()) +
                       ",\"offset\":" + std::to_string(word_points.size() / 3) + "}";
-        for (const Point3f& p : w.points) word_points.insert(word_points.end(), {p.x(), p.y(), p.z()});
+        for (const Point3f& p : w.points)
+            word_points.insert(word_points.end(), {p.x(), p.y(), p.z()});
     }
     words_json += "]";
     std::vector<std::uint16_t> instance_words;
@@ -329,9 +354,9 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
     blobs.push_back(make_blob("instance_words", "uint16", instance_words));
     blobs.push_back(make_blob("instance_transforms", "float32", transforms));
 
-    std::string meta = "{\"format\":\"recur3d.view\",\"version\":1,\"title\":" +
-                       json_string(page.title) + ",\"subtitle\":" + json_string(page.subtitle) +
-                       ",\"centre\":";
+    std::string meta =
+        "{\"format\":\"recur3d.view\",\"version\":1,\"title\":" + json_string(page.title) +
+        ",\"subtitle\":" + json_string(page.subtitle) + ",\"centre\":";
     append_vec3(meta, centre);
     meta += ",\"box\":{\"lo\":";
     append_vec3(meta, box_lo);
@@ -365,9 +390,9 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
     meta += "},\"layers\":" + layers_json;
     meta += ",\"deltaM\":";
     append_json_number(meta, page.delta_m);
-    meta += ",\"mostFrequentWord\":" +
-            (page.most_frequent_word >= kViewNoWord ? std::string("-1")
-                                                    : std::to_string(page.most_frequent_word));
+    meta += ",\"mostFrequentWord\":" + (page.most_frequent_word >= kViewNoWord
+                                            ? std::string("-1")
+                                            : std::to_string(page.most_frequent_word));
     meta += ",\"noWordId\":" + std::to_string(kViewNoWord) + ",\"words\":" + words_json +
             ",\"wordPoints\":\"word_points\",\"instanceWords\":\"instance_words\","
             "\"instanceTransforms\":\"instance_transforms\",\"scans\":[";
@@ -410,8 +435,8 @@ std::string render_view_page(const ViewPage& page, std::string_view html_templat
     }
     meta += "}}";
 
-    std::string data = "<script type=\"application/json\" id=\"recur3d-meta\">" + meta +
-                       "</script>\n";
+    std::string data =
+        "<script type=\"application/json\" id=\"recur3d-meta\">" + meta + "</script>\n";
     for (const Blob& b : blobs) {
         data += "<script type=\"application/octet-stream\" id=\"recur3d-blob-" + b.name +
                 "\" data-type=\"" + b.type + "\" data-length=\"" + std::to_string(b.length) +

@@ -75,8 +75,8 @@ struct ViewPage {
     std::vector<ViewInstance> instances;  ///< every instance of those words
     double delta_m = 0.0;                 ///< word radius δ (the gallery's scale); 0 = unknown
     std::uint32_t most_frequent_word = kViewNoWord;  ///< coloured yellow; kViewNoWord = none
-    std::vector<std::pair<std::string, std::size_t>> scans;  ///< name and points of each scan
-    std::vector<RoundRecord> history;                        ///< the BIC curve (may be empty)
+    std::vector<std::pair<std::string, std::size_t>> scans;    ///< name and points of each scan
+    std::vector<RoundRecord> history;                          ///< the BIC curve (may be empty)
     std::vector<std::pair<std::string, std::string>> metrics;  ///< label, formatted value
     std::optional<double> clip_z_m;  ///< world z above which nothing is drawn at first
     ViewRgb background{255, 255, 255};

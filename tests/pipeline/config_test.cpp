@@ -107,8 +107,9 @@ TEST(Config, UnknownEnumNameListsTheValidOnesWithKeyAndFile) {
         }
         return std::string("no exception");
     };
-    EXPECT_EQ(error("likelihood:\n  criterion: aic\n"),
-              "config key 'likelihood.criterion' in exp.yaml: expected bic, mdl or bytes, found 'aic'");
+    EXPECT_EQ(
+        error("likelihood:\n  criterion: aic\n"),
+        "config key 'likelihood.criterion' in exp.yaml: expected bic, mdl or bytes, found 'aic'");
     EXPECT_EQ(error("likelihood:\n  sigma_alpha: widest\n"),
               "config key 'likelihood.sigma_alpha' in exp.yaml: expected coarser, finer or mean, "
               "found 'widest'");

@@ -73,7 +73,9 @@ Element element(const std::string& html, const std::string& id) {
 }
 
 // JSON is YAML 1.2 flow style: yaml-cpp is the independent parser of the page's data.
-YAML::Node meta_of(const std::string& html) { return YAML::Load(element(html, "recur3d-meta").text); }
+YAML::Node meta_of(const std::string& html) {
+    return YAML::Load(element(html, "recur3d-meta").text);
+}
 
 std::size_t occurrences(const std::string& s, const std::string& what) {
     std::size_t n = 0;
@@ -105,9 +107,11 @@ TEST(Base64, Rfc4648Vectors) {
 
 TEST(Base64, EveryByteValueAndLengthRoundTrips) {
     std::vector<std::uint8_t> all(256);
-    for (int i = 0; i < 256; ++i) all[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(255 - i);
+    for (int i = 0; i < 256; ++i)
+        all[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(255 - i);
     for (std::size_t n = 0; n <= all.size(); ++n) {
-        const std::vector<std::uint8_t> part(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n));
+        const std::vector<std::uint8_t> part(all.begin(),
+                                             all.begin() + static_cast<std::ptrdiff_t>(n));
         const std::string text = base64_encode(part);
         ASSERT_EQ(text.size(), 4 * ((n + 2) / 3)) << n;
         ASSERT_EQ(decode_base64(text), part) << n;
@@ -125,9 +129,12 @@ TEST(JsonString, SafeInsideAScriptElement) {
 }
 
 TEST(JsonString, Utf8KeptLineSeparatorsEscapedInvalidBytesReplaced) {
-    EXPECT_EQ(json_string("\xc3\xa9\xe2\x80\x94\xf0\x9f\x99\x82"), "\"\xc3\xa9\xe2\x80\x94\xf0\x9f\x99\x82\"");
+    EXPECT_EQ(json_string("\xc3\xa9\xe2\x80\x94\xf0\x9f\x99\x82"),
+              "\"\xc3\xa9\xe2\x80\x94\xf0\x9f\x99\x82\"");
     EXPECT_EQ(json_string("\xe2\x80\xa8\xe2\x80\xa9"), "\"\\u2028\\u2029\"");
-    EXPECT_EQ(json_string("a\xff" "b\xc3"), "\"a\\ufffdb\\ufffd\"");
+    EXPECT_EQ(json_string("a\xff"
+                          "b\xc3"),
+              "\"a\\ufffdb\\ufffd\"");
     EXPECT_EQ(json_string("\xed\xa0\x80"), "\"\\ufffd\\ufffd\\ufffd\"");  // a UTF-16 surrogate
 }
 
@@ -163,8 +170,9 @@ TEST(RenderViewPage, EscapesTitleAndLabels) {
     page.metrics = {{"|A| </script>", "12 & \"more\""}};
     const std::string html = render_view_page(page, kTemplate);
 
-    EXPECT_NE(html.find("<title>room &lt;/script&gt;&lt;!-- &quot;a&quot; &amp; &#39;b&#39;</title>"),
-              std::string::npos);
+    EXPECT_NE(
+        html.find("<title>room &lt;/script&gt;&lt;!-- &quot;a&quot; &amp; &#39;b&#39;</title>"),
+        std::string::npos);
     // The only "</script" are the ends of the page's own script elements: the meta, one per
     // array (positions of the one layer, word points, instance words, instance transforms)
     // and the template's.
@@ -183,7 +191,7 @@ TEST(RenderViewPage, EscapesTitleAndLabels) {
 TEST(RenderViewPage, ArraySizesTypesAndContents) {
     for (const std::size_t n : {0u, 1u, 2u, 3u, 4u, 1000u}) {
         ViewPage page;
-        page.layers.push_back(layer("small_ids", n, 1));  // ids < 256 when n < 256: uint8
+        page.layers.push_back(layer("small_ids", n, 1));   // ids < 256 when n < 256: uint8
         page.layers.push_back(layer("large_ids", n, 97));  // ids up to 60000: uint16 (n > 3)
         page.layers.push_back(layer("plain", n, 0));
         const std::string html = render_view_page(page, kTemplate);
@@ -269,7 +277,8 @@ TEST(RenderViewPage, WordsAndInstances) {
 TEST(RenderViewPage, RefusesBadInput) {
     ViewPage page;
     page.layers.push_back(layer("ok", 3, 1));
-    EXPECT_THROW(render_view_page(page, "<title></title><!--RECUR3D_DATA-->"), std::invalid_argument);
+    EXPECT_THROW(render_view_page(page, "<title></title><!--RECUR3D_DATA-->"),
+                 std::invalid_argument);
     EXPECT_THROW(render_view_page(page, "__RECUR3D_TITLE__ __RECUR3D_TITLE__ <!--RECUR3D_DATA-->"),
                  std::invalid_argument);
     ViewPage bad_key = page;
