@@ -13,6 +13,7 @@
 
 #include "io/model_file.hpp"
 #include "pipeline/metric_columns.hpp"
+#include "pipeline/view_command.hpp"
 #include "tests/support/cli.hpp"
 #include "tests/support/io_fixtures.hpp"
 
@@ -81,6 +82,19 @@ TEST(Reproduce, TinyPlanWritesEveryRowPlotAndPictureWithTheModelFilesNumbers) {
         EXPECT_TRUE(is_png(out / "plots" / (name + "_bic.png"))) << name;
         EXPECT_TRUE(is_png(out / "plots" / (name + "_instances.png"))) << name;
         EXPECT_GT(fs::file_size(out / (name + "_recon.ply")), 100u) << name;
+        if (pipeline::view_template_available()) {  // the page of `recur3d view`
+            EXPECT_NE(test::file_bytes(out / (name + "_view.html")).find("recur3d-meta"),
+                      std::string::npos)
+                << name;
+        }
+    }
+    // index.html links the tables and each experiment's page, and names the skipped one.
+    const std::string index = test::file_bytes(out / "index.html");
+    EXPECT_NE(index.find("href=\"table1.md\""), std::string::npos);
+    EXPECT_NE(index.find("href=\"plots/tiny_bic.png\""), std::string::npos);
+    EXPECT_NE(index.find("skipped: real data not found"), std::string::npos);
+    if (pipeline::view_template_available()) {
+        EXPECT_NE(index.find("href=\"tiny_rebuild_view.html\""), std::string::npos);
     }
     // The rebuild used the learned alphabet, word for word.
     const io::ModelFile learned = io::read_model_file((out / "tiny_model.h5").string());
