@@ -147,7 +147,7 @@ function main() {
     const box = meta.box;  // relative to meta.centre (positions are stored that way)
     const size = new THREE.Vector3().fromArray(box.hi).sub(new THREE.Vector3().fromArray(box.lo));
     const radius = Math.max(0.5 * size.length(), 1e-3);
-    const camera = new THREE.PerspectiveCamera(45, 1, radius / 1000, radius * 100);
+    const camera = new THREE.PerspectiveCamera(50, 1, radius / 1000, radius * 100);
     camera.up.set(0, 0, 1);  // the data are z-up
     const controls = new OrbitControls(camera, renderer.domElement);
     controls.screenSpacePanning = true;
@@ -250,17 +250,27 @@ function main() {
     new ResizeObserver(resize).observe(viewport);
 
     // The initial view: as the PNG pictures' (render/auto_camera): from behind the scene (−y),
-    // 30° in azimuth, 35° down, far enough for the 1–99 % box to fit.
+    // turned 30° in azimuth, 35° down, at the distance where every corner of the 1–99 % box
+    // projects inside the canvas with a 4 % margin (each corner gives a linear lower bound).
     function resetView() {
         const el = 35 * Math.PI / 180, az = 30 * Math.PI / 180;
         const toEye = new THREE.Vector3(-Math.sin(az) * Math.cos(el), -Math.cos(az) * Math.cos(el),
                                         Math.sin(el));
-        const centre = new THREE.Vector3().fromArray(box.lo).add(new THREE.Vector3().fromArray(box.hi))
-                           .multiplyScalar(0.5);
-        const fit = radius / Math.sin(0.5 * camera.fov * Math.PI / 180) /
-                    Math.min(1, Math.max(camera.aspect, 0.3));
+        const lo = new THREE.Vector3().fromArray(box.lo), hi = new THREE.Vector3().fromArray(box.hi);
+        const centre = lo.clone().add(hi).multiplyScalar(0.5);
+        const half = hi.clone().sub(lo).multiplyScalar(0.5).max(new THREE.Vector3(1e-3, 1e-3, 1e-3));
+        const forward = toEye.clone().negate();
+        const right = forward.clone().cross(camera.up).normalize();
+        const up = right.clone().cross(forward);
+        const tanV = Math.tan(0.5 * camera.fov * Math.PI / 180) * 0.96, tanH = tanV * camera.aspect;
+        let dist = 0;
+        for (let c = 0; c < 8; ++c) {
+            const q = new THREE.Vector3(c & 1 ? half.x : -half.x, c & 2 ? half.y : -half.y, c & 4 ? half.z : -half.z);
+            const s = q.dot(forward);
+            dist = Math.max(dist, Math.abs(q.dot(right)) / tanH - s, Math.abs(q.dot(up)) / tanV - s, 1e-3 - s);
+        }
         controls.target.copy(centre);
-        camera.position.copy(centre).addScaledVector(toEye, 0.9 * fit);
+        camera.position.copy(centre).addScaledVector(toEye, dist);
         controls.update();
         requestRender();
     }
