@@ -126,6 +126,28 @@ bool is_r3d(const std::string& path) {
                       [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; });
 }
 
+// The config of a compact file: its CONF section holds one `section.key: value` line per key
+// that differed from the writer's defaults (compress.cpp, compact_config_text), read here as
+// --set overrides over the defaults.
+PipelineConfig compact_file_config(const std::string& text, const std::string& path) {
+    PipelineConfig config;
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line)) {
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        const std::size_t colon = line.find(": ");
+        if (colon == std::string::npos || colon == 0)
+            throw std::runtime_error(path + ": CONF section: expected 'section.key: value', got '" +
+                                     line + "'");
+        try {
+            apply_override(config, line.substr(0, colon) + "=" + line.substr(colon + 2));
+        } catch (const std::exception& e) {
+            throw std::runtime_error(path + ": CONF section: " + e.what());
+        }
+    }
+    return config;
+}
+
 struct ViewOptions {
     ConfigOptions config;  // the input section reads --input (default: the file's own config)
     std::string model;
@@ -159,7 +181,7 @@ int run_view(const ViewOptions& o) {
             linked =
                 std::make_unique<codec::DecodedAlphabet>(codec::decode_alphabet(a.bytes, a.words));
         }
-        PipelineConfig config = parse_config(file.config_yaml, o.model + " (CONF section)");
+        PipelineConfig config = compact_file_config(file.config_yaml, o.model);
         if (given_config) config.input = o.config.resolve().input;
         std::unique_ptr<Dataset> data;
         if (!o.input.empty()) data = std::make_unique<Dataset>(read_input(o.input, config));

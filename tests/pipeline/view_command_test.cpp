@@ -56,9 +56,11 @@ protected:
             test::run_recur3d("learn --input " + scene + " --out " + (dir_ / "model.h5").string() +
                               " --set learning.max_candidates=60"),
             0);
-        ASSERT_EQ(test::run_recur3d("compress --input " + scene + " --out " +
-                                    (dir_ / "direct.r3d").string()),
-                  0);
+        // A non-default input key: the file's CONF section holds it ("input.min_range_m: 0.01").
+        ASSERT_EQ(
+            test::run_recur3d("compress --input " + scene + " --out " +
+                              (dir_ / "direct.r3d").string() + " --set input.min_range_m=0.01"),
+            0);
         ASSERT_EQ(test::run_recur3d("compress --input " + scene + " --alphabet " +
                                     (dir_ / "model.h5").string() + " --out " +
                                     (dir_ / "words.r3d").string()),
