@@ -19,14 +19,15 @@ try {
         const { page, errors, requests, wallMs } = await openPage(browser, files[i], { timeoutMs: 300000 });
         const state = await page.evaluate(() => ({ ...window.recur3dViewer }));
         if (flags.includes('--original')) await page.click('#layer-original');
-        if (flags.includes('--word')) await page.locator('#gallery .word').first().click();
+        const tiles = await page.locator('#gallery .word').count();  // none: a file without words
+        if (flags.includes('--word') && tiles > 0) await page.locator('#gallery .word').first().click();
         await settle(page);
         const pixels = await canvasPixels(page, PNG);
         await page.screenshot({ path: files[i + 1] });
         const ok = !state.error && errors.length === 0 && requests.length === 0;
         if (!ok) ++bad;
         console.log(JSON.stringify({ page: files[i], screenshot: files[i + 1], ok, error: state.error, errors, requests,
-                                     load_wall_ms: wallMs, load_script_ms: Math.round(state.loadMs), drawn: state.drawn,
+                                     load_wall_ms: wallMs, load_script_ms: Math.round(state.loadMs), drawn: state.drawn, words: tiles,
                                      pixels }));
         await page.close();
     }
