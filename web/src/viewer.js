@@ -8,12 +8,17 @@
 //
 // Large data sets: every layer's positions and ids are uploaded to the GPU once, in the random
 // order recur3d wrote them in, so the first k points of a layer are a uniform sample of it and
-// decimation is only a draw range (no re-upload, no copy). While the camera moves, at most
-// MOVING_BUDGET points are drawn; the full set is drawn again when it stops.
+// decimation is only a draw range (no re-upload, no copy). While the camera moves, at most a
+// budget of points is drawn, set from the measured cost of the last full frame so that a frame
+// takes about MOVING_FRAME_MS (a GPU draws millions of points in that time, a software
+// renderer far fewer); the full set is drawn again when it stops.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
-const MOVING_BUDGET = 400000;  // points drawn while orbiting (all of them again at rest)
+const MOVING_BUDGET = 400000;   // points drawn while orbiting until a full frame was timed
+const MOVING_FRAME_MS = 40;      // the time a frame may take while the camera moves
+const MIN_MOVING_BUDGET = 20000; // never fewer points than this while moving
+const TIMED_MIN_POINTS = 100000; // full frames of fewer points are not timed (overhead rules)
 const GALLERY_LIMIT = 256;     // word tiles shown (most instances first)
 const NO_SELECTION = -1;
 
@@ -208,10 +213,12 @@ function main() {
 
     // --- drawing on demand --------------------------------------------------------------
     let fraction = 1.0, moving = false, lodWhileMoving = true, pending = false;
+    let movingBudget = MOVING_BUDGET;
+    api.movingBudget = movingBudget;
     function applyDrawRanges() {
         let want = 0;
         for (const l of layers) if (l.points.visible) want += Math.ceil(l.n * fraction);
-        const scale = moving && lodWhileMoving && want > MOVING_BUDGET ? MOVING_BUDGET / want : 1;
+        const scale = moving && lodWhileMoving && want > movingBudget ? movingBudget / want : 1;
         api.drawn = 0;
         for (const l of layers) {
             const count = Math.min(l.n, Math.ceil(l.n * fraction * scale));
@@ -220,10 +227,25 @@ function main() {
         }
         status();
     }
+    // A frame at rest is timed to its end (a one-pixel read waits for the GPU), and its cost per
+    // point sets the budget of the frames drawn while the camera moves.
+    const gl = renderer.getContext();
+    const onePixel = new Uint8Array(4);
     function render() {
         pending = false;
+        const timed = !moving && api.drawn >= TIMED_MIN_POINTS;
+        const t = performance.now();
         renderer.render(scene, camera);
         api.frames += 1;
+        if (timed) {
+            gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, onePixel);
+            const ms = performance.now() - t;
+            api.lastFullFrameMs = ms;
+            movingBudget = Math.max(MIN_MOVING_BUDGET, Math.round(MOVING_FRAME_MS * api.drawn / Math.max(ms, 1e-3)));
+            api.movingBudget = movingBudget;
+            const label = document.getElementById('lod-moving-label');
+            if (label) label.textContent = 'fewer points while moving (' + fmtCount(movingBudget) + ')';
+        }
     }
     function requestRender() {
         if (!pending) {
@@ -368,7 +390,8 @@ function main() {
         input.addEventListener('change', () => { lodWhileMoving = input.checked; });
         const label = document.createElement('label');
         label.htmlFor = input.id;
-        label.textContent = 'fewer points while moving (' + fmtCount(MOVING_BUDGET) + ')';
+        label.id = 'lod-moving-label';
+        label.textContent = 'fewer points while moving (' + fmtCount(movingBudget) + ')';
         row.append(input, label);
         viewBox.append(row);
     }
@@ -508,15 +531,19 @@ function main() {
     resetView();
     render();
     api.loadMs = performance.now() - t0;
-    // For tests and measurements: frames rendered in a continuous loop while the camera turns.
-    api.measureFps = (ms) => new Promise((resolve) => {
+    // For tests and measurements: frames rendered in a continuous loop while the camera turns;
+    // with `asMoving` as while the user drags (the moving budget applies).
+    api.measureFps = (ms, asMoving = false) => new Promise((resolve) => {
+        if (asMoving) { moving = true; applyDrawRanges(); }
         const start = performance.now();
         let n = 0;
         const az0 = controls.getAzimuthalAngle();
         function step(now) {
             if (now - start >= ms) {
+                const drawn = api.drawn;
+                if (asMoving) { moving = false; applyDrawRanges(); requestRender(); }
                 resolve({ frames: n, seconds: (now - start) / 1000, fps: n / ((now - start) / 1000),
-                          drawn: api.drawn });
+                          drawn });
                 return;
             }
             const a = az0 + 0.02 * n;

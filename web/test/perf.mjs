@@ -49,18 +49,22 @@ try {
     result.load_wall_ms = wallMs;        // navigation start to the first frame drawn
     result.load_script_ms = state.loadMs;  // the page's script: decode, upload, first frame
     result.layers = await page.evaluate(() => [...document.querySelectorAll('#layers label')].map((l) => l.textContent));
-    const fps = async (label) => {
+    const fps = async (label, asMoving = false) => {
         await settle(page);
-        const r = await page.evaluate((ms) => window.recur3dViewer.measureFps(ms), seconds * 1000);
-        result['fps_' + label] = { fps: Number(r.fps.toFixed(2)), frames: r.frames, drawn: r.drawn };
+        const r = await page.evaluate(([ms, m]) => window.recur3dViewer.measureFps(ms, m), [seconds * 1000, asMoving]);
+        const v = await page.evaluate(() => ({ budget: window.recur3dViewer.movingBudget,
+                                               full_frame_ms: window.recur3dViewer.lastFullFrameMs }));
+        result['fps_' + label] = { fps: Number(r.fps.toFixed(2)), frames: r.frames, drawn: r.drawn,
+                                   moving_budget: v.budget, last_full_frame_ms: Math.round(v.full_frame_ms) };
     };
     await fps('decoded');                   // the layers visible at first
     await page.click('#layer-original');
     await fps('decoded_and_original');
     await page.locator('#decimate').fill('67');  // 10 %
     await fps('decimated_10pct');
-    await page.evaluate((budget) => window.recur3dViewer.setFraction(budget), 400000 / state.drawn / 2);
-    await fps('moving_budget');             // what is drawn while the camera moves
+    await fps('decimated_10pct_moving', true);  // as while dragging: the moving budget applies
+    await page.locator('#decimate').fill('100');
+    await fps('all_moving', true);
     // A toggle with everything shown: input to the next frame drawn.
     await page.locator('#decimate').fill('100');
     await settle(page);
