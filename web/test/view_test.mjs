@@ -4,12 +4,14 @@
 //
 //   node web/test/view_test.mjs --recur3d build/recur3d --work DIR --artifacts DIR
 //
-// Makes a model and a compact file of the `tiny` preset with the binary, writes their pages, and
-// opens them in Debian's chromium (headless, through playwright-core): each page loads with no
-// console error and no network request, the canvas shows the scene, hiding the reconstruction
-// takes its colours off the canvas (and showing it again gives the same pixels back), a click
-// on a word of the gallery paints its instances in the highlight colour, the decimation slider
-// draws fewer points. Screenshots go to ARTIFACTS/view.png and ARTIFACTS/view_r3d.png.
+// Makes a model and two compact files (coded directly, and with the model's words) of the
+// `tiny` preset with the binary, writes their pages, and opens them in Debian's chromium
+// (headless, through playwright-core): each page loads with no console error and no network
+// request, the canvas shows the scene, hiding the reconstruction takes its colours off the
+// canvas (and showing it again gives the same pixels back), a click on a word of the gallery
+// paints its instances in the highlight colour, the decimation slider draws fewer points; a
+// compact file's instance points are coloured by word and a click on a word highlights them.
+// Screenshots: ARTIFACTS/view.png, view_word.png, view_r3d.png.
 // Exit 0 when every check passes, 1 otherwise, 77 (skipped) without chromium or playwright-core.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, rmSync } from 'node:fs';
@@ -47,6 +49,7 @@ mkdirSync(work, { recursive: true });
 mkdirSync(artifacts, { recursive: true });
 const scene = join(work, 'tiny.h5'), model = join(work, 'tiny_model.h5'), r3d = join(work, 'tiny.r3d');
 const viewHtml = join(work, 'view.html'), r3dHtml = join(work, 'view_r3d.html');
+const r3dWords = join(work, 'tiny_words.r3d'), r3dWordsHtml = join(work, 'view_r3d_words.html');
 // A title that would break the page if it were not escaped.
 const title = 'tiny </script><b>bold</b> "double" \'single\' & <!-- comment';
 run('simulate', '--preset', 'tiny', '--out', scene);
@@ -54,6 +57,8 @@ run('learn', '--input', scene, '--out', model, '--set', 'learning.max_candidates
 run('view', '--model', model, '--input', scene, '--out', viewHtml, '--title', title);
 run('compress', '--input', scene, '--out', r3d);
 run('view', '--model', r3d, '--input', scene, '--out', r3dHtml);
+run('compress', '--input', scene, '--alphabet', model, '--out', r3dWords);  // instances of the words
+run('view', '--model', r3dWords, '--input', scene, '--out', r3dWordsHtml);
 
 const browser = await launch(chromium);
 try {
@@ -163,6 +168,28 @@ try {
               hidden);
         await page.click('#layer-reconstruction');
         await page.screenshot({ path: join(artifacts, 'view_r3d.png') });
+        await page.close();
+    }
+
+    // --- a compact file with word instances: decoded points coloured by word ---------------
+    {
+        const { page, requests, errors } = await openPage(browser, r3dWordsHtml);
+        const state = await page.evaluate(() => ({ ...window.recur3dViewer }));
+        check(state.ready && !state.error && errors.length === 0 && requests.length === 0,
+              'r3d words page: ready, no console error, no request', { error: state.error, errors, requests });
+        await settle(page);
+        const shown = await canvasPixels(page, PNG);
+        console.log('     pixels: ' + JSON.stringify(shown));
+        check(shown.yellow > 100 && shown.blue + shown.green > 100,
+              'r3d words page: instance points yellow (most frequent word) and blue or green', shown);
+        const tiles = await page.locator('#gallery .word').count();
+        check(tiles > 0, 'r3d words page: word tiles', tiles);
+        if (tiles > 0) {
+            await page.locator('#gallery .word').first().click();
+            await settle(page);
+            const picked = await canvasPixels(page, PNG);
+            check(picked.highlight > 100, 'r3d words page: a click highlights the word', picked.highlight);
+        }
         await page.close();
     }
 } finally {
