@@ -193,7 +193,7 @@ int run_view(const ViewOptions& o) {
         if (given_config) config.input = o.config.resolve().input;
         std::string input = o.input;
         if (input.empty() && !model.input_path.empty() &&
-            std::filesystem::is_regular_file(model.input_path)) {
+            std::filesystem::exists(model.input_path)) {
             input = model.input_path;
             spdlog::info("{}: no --input, showing the data set it was made from, {}", o.model,
                          input);
@@ -201,11 +201,27 @@ int run_view(const ViewOptions& o) {
         std::unique_ptr<Dataset> data;
         if (!input.empty()) {
             data = std::make_unique<Dataset>(read_input(input, config));
-            if (io::dataset_hash(*data) != model.input_hash)
-                spdlog::warn(
-                    "{} is not the input the model was made from ({}); the instances were "
-                    "placed for that data",
-                    input, model.input_path);
+            if (io::dataset_hash(*data) != model.input_hash) {
+                // reproduce may learn from the first scans of a data set only (max_scans,
+                // not in the model file): the prefix of scans the model was made from.
+                bool found = false;
+                for (std::size_t k = data->scans.size(); k-- > 1 && !found;) {
+                    Dataset prefix{data->name,
+                                   {data->scans.begin(),
+                                    data->scans.begin() + static_cast<std::ptrdiff_t>(k)}};
+                    if (io::dataset_hash(prefix) == model.input_hash) {
+                        spdlog::info("{}: the model was made from its first {} of {} scans", input,
+                                     k, data->scans.size());
+                        *data = std::move(prefix);
+                        found = true;
+                    }
+                }
+                if (!found)
+                    spdlog::warn(
+                        "{}: the data read differ from those the model was made from (content "
+                        "hash; other input settings?); the instances were placed for those",
+                        input);
+            }
         } else {
             spdlog::warn("{}: no --input: the page shows the reconstruction only", o.model);
         }
@@ -478,7 +494,7 @@ void register_view_command(CLI::App& app, const GlobalOptions& /*global*/, Actio
         ->check(CLI::ExistingFile);
     view->add_option("--input,-i", o->input,
                      "the original data (default for a model file: the data set it was made "
-                     "from, if that file exists)");
+                     "from, if it still exists)");
     view->add_option("--out,-o", o->out, "HTML file to write")->required();
     view->add_option("--alphabet,-a", o->alphabet,
                      "the .r3a file of a compact file's linked alphabet (default: next to it)");
