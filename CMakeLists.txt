@@ -34,6 +34,8 @@ function(recur3d_set_target_properties target)
         target_compile_options(${target} PRIVATE -Werror)
     endif()
     target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+    # One version for every library that writes it into a file (HDF5 created_by, .r3d writer).
+    target_compile_definitions(${target} PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}")
 endfunction()
 
 add_subdirectory(stages)

@@ -97,6 +97,7 @@ Dataset refilter_h5(Dataset data, const InputConfig& config) {
         out.raw_points = std::max(s.raw_points, s.points.size());
         out.dropped.non_finite += s.dropped.non_finite;
         out.dropped.zero_range += s.dropped.zero_range;
+        out.dropped.too_near += s.dropped.too_near;
         out.dropped.out_of_range += s.dropped.out_of_range;
         out.dropped.duplicates += s.dropped.duplicates;
         s = std::move(out);

@@ -14,8 +14,7 @@
 #include "io/hdf5.hpp"
 
 #ifndef RECUR3D_VERSION_STRING
-// io/ is built without the project version unless its CMakeLists passes it in.
-#define RECUR3D_VERSION_STRING "(version not compiled in)"
+#error "RECUR3D_VERSION_STRING: recur3d_set_target_properties (CMakeLists.txt) defines it"
 #endif
 
 namespace recur3d::io {
@@ -59,6 +58,7 @@ void write_dataset_h5(const std::string& path,
         file.write_attr_uint64(group, "raw_points", scan.raw_points);
         file.write_attr_uint64(group, "dropped_non_finite", scan.dropped.non_finite);
         file.write_attr_uint64(group, "dropped_zero_range", scan.dropped.zero_range);
+        file.write_attr_uint64(group, "dropped_too_near", scan.dropped.too_near);
         file.write_attr_uint64(group, "dropped_out_of_range", scan.dropped.out_of_range);
         file.write_attr_uint64(group, "dropped_duplicates", scan.dropped.duplicates);
         const std::size_t n = scan.points.size();
@@ -98,6 +98,9 @@ Dataset read_dataset_h5(const std::string& path) {
         scan.raw_points = file.read_attr_uint64(group, "raw_points");
         scan.dropped.non_finite = file.read_attr_uint64(group, "dropped_non_finite");
         scan.dropped.zero_range = file.read_attr_uint64(group, "dropped_zero_range");
+        // Optional: files written before it counted the points below min_range_m as zero range.
+        if (file.has_attr(group, "dropped_too_near"))
+            scan.dropped.too_near = file.read_attr_uint64(group, "dropped_too_near");
         scan.dropped.out_of_range = file.read_attr_uint64(group, "dropped_out_of_range");
         scan.dropped.duplicates = file.read_attr_uint64(group, "dropped_duplicates");
 

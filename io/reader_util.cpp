@@ -72,8 +72,12 @@ Scan finish_scan(RawScan raw, const InputConfig& config) {
         // numbers (3DTK: 48 cm) keep exactly the points a double computation keeps.
         const Eigen::Vector3d p_world = moved ? Eigen::Vector3d(raw.T_world_file * p_file) : p_file;
         const double range = (p_world - origin).norm();
-        if (range == 0.0 || range < min_r) {
+        if (range == 0.0) {
             ++scan.dropped.zero_range;
+            continue;
+        }
+        if (range < min_r) {
+            ++scan.dropped.too_near;
             continue;
         }
         if (max_r > 0.0 && range >= max_r) {
@@ -122,10 +126,11 @@ Scan finish_scan(RawScan raw, const InputConfig& config) {
     // One label per scan: "estimated" if either axis was, else where the values came from.
     scan.alpha_source = estimated ? "estimated" : from_config ? "config" : from_file ? "file" : "";
     spdlog::debug(
-        "{}: {} raw points, {} kept; dropped {} non-finite, {} zero/short range, {} out of range, "
-        "{} duplicates",
+        "{}: {} raw points, {} kept; dropped {} non-finite, {} zero range, {} below min_range_m, "
+        "{} out of range, {} duplicates",
         scan.source, scan.raw_points, scan.points.size(), scan.dropped.non_finite,
-        scan.dropped.zero_range, scan.dropped.out_of_range, scan.dropped.duplicates);
+        scan.dropped.zero_range, scan.dropped.too_near, scan.dropped.out_of_range,
+        scan.dropped.duplicates);
     return scan;
 }
 

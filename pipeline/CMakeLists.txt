@@ -6,12 +6,10 @@ add_library(recur3d_pipeline STATIC ${RECUR3D_PIPELINE_SOURCES})
 target_link_libraries(recur3d_pipeline
     PUBLIC recur3d_io recur3d_codec recur3d_sim recur3d_render recur3d_stages spdlog::spdlog CLI11::CLI11
     PRIVATE yaml-cpp ZLIB::ZLIB)
-target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}"
-    RECUR3D_BUILT_FROM="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_BUILT_FROM="${PROJECT_SOURCE_DIR}")
 recur3d_set_target_properties(recur3d_pipeline)
 
 add_executable(recur3d main.cpp)
 target_link_libraries(recur3d PRIVATE recur3d_pipeline CLI11::CLI11 spdlog::spdlog TBB::tbb)
 recur3d_set_target_properties(recur3d)
-target_compile_definitions(recur3d PRIVATE RECUR3D_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(recur3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

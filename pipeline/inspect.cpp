@@ -19,8 +19,10 @@ double shown(double x, int decimals) {
 }
 
 std::string dropped_text(const DropCounts& d) {
-    return fmt::format("{} (non-finite {}, zero range {}, out of range {}, duplicates {})",
-                       d.total(), d.non_finite, d.zero_range, d.out_of_range, d.duplicates);
+    return fmt::format(
+        "{} (non-finite {}, zero range {}, below min_range_m {}, beyond max_range_m {}, "
+        "duplicates {})",
+        d.total(), d.non_finite, d.zero_range, d.too_near, d.out_of_range, d.duplicates);
 }
 
 std::string alpha_text(const Scan& scan) {
@@ -80,6 +82,7 @@ std::string inspect_report(const Dataset& data, const std::string& path) {
         total_raw += scan.raw_points;
         total_dropped.non_finite += scan.dropped.non_finite;
         total_dropped.zero_range += scan.dropped.zero_range;
+        total_dropped.too_near += scan.dropped.too_near;
         total_dropped.out_of_range += scan.dropped.out_of_range;
         total_dropped.duplicates += scan.dropped.duplicates;
     }

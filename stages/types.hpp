@@ -19,10 +19,13 @@ using PointCloud = std::vector<Point3f>;
 /// What a reader left out of a scan, counted so that the log can say it.
 struct DropCounts {
     std::size_t non_finite = 0;    ///< NaN or infinite coordinates
-    std::size_t zero_range = 0;    ///< range 0 (or below min_range_m of the reader)
+    std::size_t zero_range = 0;    ///< range exactly 0 (the sensor origin: no return)
+    std::size_t too_near = 0;      ///< closer than the reader's min_range_m (self-hits)
     std::size_t out_of_range = 0;  ///< at or beyond max_range_m (no-return readings)
     std::size_t duplicates = 0;    ///< exact duplicates of an earlier point of the same scan
-    std::size_t total() const { return non_finite + zero_range + out_of_range + duplicates; }
+    std::size_t total() const {
+        return non_finite + zero_range + too_near + out_of_range + duplicates;
+    }
 };
 
 /// One laser scan: world-frame points and the sensor that measured them.

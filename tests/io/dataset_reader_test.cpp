@@ -84,7 +84,8 @@ TEST(DatasetReader, GatesDuplicatesAndAlphaFromConfig) {
     const Scan& s = d.scans[0];
     EXPECT_EQ(s.raw_points, 8u);
     EXPECT_EQ(s.points.size(), 2u);
-    EXPECT_EQ(s.dropped.zero_range, 2u);
+    EXPECT_EQ(s.dropped.zero_range, 1u);  // 0 0 0
+    EXPECT_EQ(s.dropped.too_near, 1u);    // 0.2 0 0, below min_range_m
     EXPECT_EQ(s.dropped.duplicates, 1u);
     EXPECT_EQ(s.dropped.out_of_range, 2u);
     EXPECT_EQ(s.dropped.non_finite, 1u);

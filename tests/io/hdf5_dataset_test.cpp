@@ -66,7 +66,7 @@ Dataset sample_dataset() {
     a.alpha_v_rad = 0.25 * M_PI / 180.0;
     a.alpha_source = "estimated";
     a.raw_points = 5100;
-    a.dropped = {10, 20, 30, 40};
+    a.dropped = {10, 20, 25, 30, 40};
     data.scans.push_back(a);
 
     Scan empty;  // no points, unknown α, identity pose
@@ -102,6 +102,7 @@ void expect_bit_identical(const Dataset& got, const Dataset& want) {
         EXPECT_EQ(g.raw_points, w.raw_points);
         EXPECT_EQ(g.dropped.non_finite, w.dropped.non_finite);
         EXPECT_EQ(g.dropped.zero_range, w.dropped.zero_range);
+        EXPECT_EQ(g.dropped.too_near, w.dropped.too_near);
         EXPECT_EQ(g.dropped.out_of_range, w.dropped.out_of_range);
         EXPECT_EQ(g.dropped.duplicates, w.dropped.duplicates);
         for (int r = 0; r < 4; ++r)
@@ -138,7 +139,9 @@ TEST_F(Hdf5DatasetTest, SchemaAsDocumented) {
     EXPECT_EQ(f.read_attr_string("/", "format"), "recur3d.dataset");
     EXPECT_EQ(f.read_attr_int64("/", "format_version"), 1);
     EXPECT_EQ(f.read_attr_string("/", "config"), "seed: 5\n");
-    EXPECT_EQ(f.read_attr_string("/", "created_by").rfind("recur3d ", 0), 0u);
+    // The project version, as `recur3d --version` prints it (cli_data_test checks the binary).
+    EXPECT_EQ(f.read_attr_string("/", "created_by"),
+              std::string("recur3d ") + RECUR3D_VERSION_STRING);
     EXPECT_EQ(f.list("scans"), (std::vector<std::string>{"000000", "000001", "000002"}));
     EXPECT_EQ(f.read_attr_string("scans/000000", "units"), "m");
     EXPECT_EQ(f.shape("scans/000000/points"), (std::vector<std::size_t>{5000, 3}));

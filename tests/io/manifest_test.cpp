@@ -48,7 +48,8 @@ TEST(Manifest, ScansPosesAlphaAndInputSection) {
     ASSERT_EQ(d.scans[0].points.size(), 2u);
     EXPECT_EQ(d.scans[0].points[0], Point3f(10.0F, 21.0F, 30.0F));
     EXPECT_EQ(d.scans[0].points[1], Point3f(10.0F, 22.0F, 30.0F));
-    EXPECT_EQ(d.scans[0].dropped.zero_range, 1u);
+    EXPECT_EQ(d.scans[0].dropped.too_near, 1u);
+    EXPECT_EQ(d.scans[0].dropped.zero_range, 0u);
     EXPECT_NEAR((d.scans[0].T_world_sensor.translation() - Eigen::Vector3d(10, 20, 30)).norm(), 0,
                 1e-12);
     EXPECT_NEAR(d.scans[0].alpha_h_rad, 0.25 * kDeg, 1e-15);

@@ -69,7 +69,7 @@ TEST(RealData, Scan3dCountsAlphaAndOverlap) {
         EXPECT_EQ(s.raw_points, 81360u);
         EXPECT_EQ(s.points.size(), valid[i]);
         EXPECT_EQ(s.dropped.out_of_range, no_return[i]);
-        EXPECT_EQ(s.dropped.zero_range, too_close[i]);
+        EXPECT_EQ(s.dropped.zero_range + s.dropped.too_near, too_close[i]);
         EXPECT_NEAR(s.alpha_h_rad / kDeg, 0.5, 0.15 * 0.5);
         EXPECT_NEAR(s.alpha_v_rad / kDeg, 0.517, 0.15 * 0.517);
     }
@@ -123,7 +123,8 @@ TEST(RealData, PclRoomCompressedEqualsDerivedBinary) {
     // The README's self-hit gate: about 22,400 points within 0.5 m of the sensor.
     c.min_range_m = 0.5;
     const Scan g = read_pcd(dir + "/room_scan1.pcd", c);
-    EXPECT_NEAR(static_cast<double>(g.dropped.zero_range), 22400.0, 300.0);
+    EXPECT_NEAR(static_cast<double>(g.dropped.too_near), 22400.0, 300.0);
+    EXPECT_EQ(g.dropped.zero_range, 0u);
 }
 
 TEST(RealData, KittiCountsBoxesAndAlpha) {

@@ -70,7 +70,8 @@ TEST(Scan3d, MissingPoseIsIdentityAndGatesApply) {
     const Scan s = read_scan3d((dir / "scan000.3d").string(), c);
     ASSERT_EQ(s.points.size(), 1u);
     EXPECT_EQ(s.points[0], Point3f(1.0F, 0.0F, 0.0F));  // 3DTK z forward → world x
-    EXPECT_EQ(s.dropped.zero_range, 1u);
+    EXPECT_EQ(s.dropped.too_near, 1u);
+    EXPECT_EQ(s.dropped.zero_range, 0u);
     EXPECT_EQ(s.dropped.out_of_range, 1u);
     EXPECT_TRUE(s.T_world_sensor.isApprox(Eigen::Isometry3d::Identity()));
     fs::remove_all(dir);

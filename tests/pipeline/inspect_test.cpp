@@ -44,7 +44,7 @@ TEST(InspectReport, ListsCountsBoxPoseAlphaAndTotals) {
     s.source = "a.pcd";
     s.points = {Point3f(1, -2, 3), Point3f(-4, 5, 0.5f), Point3f(2, 0, -1)};
     s.raw_points = 10;
-    s.dropped = {1, 2, 3, 1};
+    s.dropped = {1, 2, 4, 3, 1};
     s.T_world_sensor =
         Eigen::Translation3d(0.5, 0, 1.25) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
     s.alpha_h_rad = M_PI / 180.0;
@@ -62,16 +62,16 @@ TEST(InspectReport, ListsCountsBoxPoseAlphaAndTotals) {
     };
     has("x.h5: data set 'hand', 2 scans\n");
     has("scan 0 's0' from a.pcd\n");
-    has("points   3 of 10 read; dropped 7 (non-finite 1, zero range 2, out of range 3, "
-        "duplicates 1)\n");
+    has("points   3 of 10 read; dropped 11 (non-finite 1, zero range 2, below min_range_m 4, "
+        "beyond max_range_m 3, duplicates 1)\n");
     has("min (-4.000, -2.000, -1.000) m, max (2.000, 5.000, 3.000) m, size 6.000 × 7.000 × 4.000");
     has("at (0.500, 0.000, 1.250) m, roll 0.00 pitch 0.00 yaw 90.00 deg\n");
     has("alpha    h 1.0000 deg, v 0.5000 deg (estimated)\n");
     has("scan 1 'e'\n");
     has("bbox     (no points)\n");
     has("alpha    unknown\n");
-    has("total: 2 scans, 3 points of 10 read; dropped 7 (non-finite 1, zero range 2, out of range "
-        "3, duplicates 1)\n");
+    has("total: 2 scans, 3 points of 10 read; dropped 11 (non-finite 1, zero range 2, below "
+        "min_range_m 4, beyond max_range_m 3, duplicates 1)\n");
 }
 
 }  // namespace
