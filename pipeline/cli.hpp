@@ -17,23 +17,36 @@ struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// Options every subcommand shares (set on the top-level app, accepted after the subcommand).
+/// Options every subcommand shares: accepted before the subcommand name and after it, and
+/// listed in each subcommand's --help (add_common_options).
 struct GlobalOptions {
     int threads = 0;       ///< worker threads; 0 = all cores
     bool quiet = false;    ///< logs only: no progress line, warnings and errors only
     bool verbose = false;  ///< debug logs
 };
 
+/// Adds --threads, --quiet and --verbose (bound to `global`) to `app`.
+void add_common_options(CLI::App& app, GlobalOptions& global);
+
+/// Shows the default of every option of `app` and its subcommands in --help ("=VALUE"), except
+/// for required options, flags, empty values and options whose help text states its own default
+/// ("default: ..."), which would otherwise show a placeholder (a seed of 0, say).
+void show_defaults(CLI::App& app);
+
 /// Options of the commands that take a config: --config FILE (repeatable, later files override
-/// the keys they set) and --set key=value.
+/// the keys they set) and --set key=value. Each takes exactly one value per occurrence, so
+/// options and positional arguments may come in any order.
 struct ConfigOptions {
     std::vector<std::string> config_paths;
     std::vector<std::string> overrides;
     /// Adds --config and --set to a subcommand.
     void add_to(CLI::App& command);
     /// Defaults, then each file in order, then each --set in order, then validate(); UsageError on
-    /// failure.
+    /// failure. A value that fails validation is blamed on the layer (file or --set) that made
+    /// the config invalid.
     PipelineConfig resolve() const;
+    /// Whether any --config or --set was given.
+    bool given() const { return !config_paths.empty() || !overrides.empty(); }
 };
 
 /// The action a parsed subcommand leaves behind; main runs it inside its error handling.

@@ -222,10 +222,13 @@ PipelineConfig load_config_file(const std::string& path, const PipelineConfig& b
     return parse_config(YAML::Dump(root), path, base);
 }
 
-void apply_override(PipelineConfig& config, const std::string& assignment) {
+void apply_override(PipelineConfig& config,
+                    const std::string& assignment,
+                    const std::string& origin) {
+    const std::string where = origin.empty() ? "--set " + assignment : origin;
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
-        throw std::runtime_error("--set expects section.key=value, got '" + assignment + "'");
+        throw std::runtime_error(where + ": expected section.key=value, got '" + assignment + "'");
     const std::string key = assignment.substr(0, eq);
     const std::string value = assignment.substr(eq + 1);
     // Build {a: {b: value}} and read it over the current config with the normal checks.
@@ -244,7 +247,7 @@ void apply_override(PipelineConfig& config, const std::string& assignment) {
         out << YAML::BeginMap << YAML::Key << parts[i] << YAML::Value;
     out << YAML::BeginMap << YAML::Key << parts.back() << YAML::Value << value << YAML::EndMap;
     for (std::size_t i = 0; i + 1 < parts.size(); ++i) out << YAML::EndMap;
-    config = parse_config(out.c_str(), "--set " + assignment, config);
+    config = parse_config(out.c_str(), where, config);
 }
 
 void validate(const PipelineConfig& config, const std::string& origin) {

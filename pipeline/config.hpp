@@ -95,8 +95,11 @@ PipelineConfig parse_config(const std::string& yaml_text,
 PipelineConfig load_config_file(const std::string& path,
                                 const PipelineConfig& base = PipelineConfig{});
 
-/// Applies one `section.key=value` override (the CLI's --set); throws naming the key.
-void apply_override(PipelineConfig& config, const std::string& assignment);
+/// Applies one `section.key=value` override (the CLI's --set); throws naming the key and
+/// `origin` (where the assignment was written; "" = "--set ASSIGNMENT").
+void apply_override(PipelineConfig& config,
+                    const std::string& assignment,
+                    const std::string& origin = "");
 
 /// Runs every section's validate(); throws std::runtime_error "key: problem (origin)".
 void validate(const PipelineConfig& config, const std::string& origin);

@@ -17,10 +17,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.fallthrough();  // global flags are also accepted after the subcommand name
     GlobalOptions global;
-    app.add_option("--threads,-j", global.threads, "worker threads (0 = all cores)")
-        ->check(CLI::NonNegativeNumber);
-    auto* quiet = app.add_flag("--quiet,-q", global.quiet, "logs only, warnings and errors");
-    app.add_flag("--verbose,-v", global.verbose, "debug logs")->excludes(quiet);
+    add_common_options(app, global);
     app.set_version_flag("--version", std::string("recur3d ") + RECUR3D_VERSION_STRING);
 
     Action action;
@@ -32,6 +29,10 @@ int main(int argc, char** argv) {
     register_reproduce_command(app, global, action);
     register_sweep_command(app, global, action);
     register_compress_commands(app, global, action);
+    // Each subcommand also takes the common options itself, so its --help lists them.
+    for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+        add_common_options(*sub, global);
+    show_defaults(app);
 
     try {
         app.parse(argc, argv);

@@ -162,7 +162,7 @@ Sweep load_sweep(const std::filesystem::path& path) {
         if (root["base"]) base = load_config_file((dir / root["base"].as<std::string>()).string());
         if (root["set"])
             for (const auto& o : root["set"].as<std::vector<std::string>>())
-                apply_override(base, o);
+                apply_override(base, o, path.string() + " (set: " + o + ")");
         const YAML::Node grid = root["grid"];
         if (!grid || !grid.IsMap() || grid.size() == 0)
             sweep_error(path, "grid: expected a mapping of config keys to lists of values");
@@ -193,11 +193,8 @@ Sweep load_sweep(const std::filesystem::path& path) {
         for (std::size_t k = 0; k < values.size(); ++k) {
             const std::string& value = values[k][digit[k]];
             p.values.emplace_back(sweep.keys[k], value);
-            try {
-                apply_override(p.config, sweep.keys[k] + "=" + value);
-            } catch (const std::exception& e) {
-                sweep_error(path, "grid: " + std::string(e.what()));
-            }
+            apply_override(p.config, sweep.keys[k] + "=" + value,
+                           path.string() + " (grid: " + sweep.keys[k] + ": " + value + ")");
         }
         validate(p.config, path.string() + " point " + p.name);
         sweep.points.push_back(std::move(p));
