@@ -3,6 +3,7 @@
 #include "pipeline/report.hpp"
 
 #include <spdlog/fmt/fmt.h>
+#include <spdlog/sinks/sink.h>
 #include <spdlog/spdlog.h>
 
 #include <ctime>
@@ -77,6 +78,13 @@ bool run_python_script(const std::string& name, const std::vector<std::string>& 
         std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     std::vector<std::string> argv{python, script.string()};
     argv.insert(argv.end(), args.begin(), args.end());
+    // --quiet: the scripts print the paths they wrote, which is info, not a warning. The
+    // terminal's level is the first sink's (sweep adds a log file at info after it).
+    const auto& logger = spdlog::default_logger();
+    const bool quiet =
+        !logger->should_log(spdlog::level::info) ||
+        (!logger->sinks().empty() && !logger->sinks().front()->should_log(spdlog::level::info));
+    if (quiet) argv.emplace_back("--quiet");
     const int status = run_program(argv);
     if (status != 0) spdlog::warn("{} failed (exit status {})", script.string(), status);
     return status == 0;

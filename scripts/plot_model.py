@@ -3,7 +3,7 @@
 # SPDX-License-Identifier: MIT
 """Plots of one recur3d model file, like the paper's figures.
 
-    plot_model.py MODEL.h5 --out DIR [--label NAME]
+    plot_model.py MODEL.h5 --out DIR [--label NAME] [--quiet]
 
 writes DIR/NAME_bic.png (the BIC against the alphabet size over the accepted learning rounds,
 like Fig. 4b) and DIR/NAME_instances.png (instances per word, sorted descending, like Fig. 6
@@ -118,6 +118,7 @@ def main(argv):
     parser.add_argument("model", help="recur3d model file (.h5)")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     parser.add_argument("--label", help="file name prefix and plot title (default: model stem)")
+    parser.add_argument("--quiet", action="store_true", help="do not print the written paths")
     args = parser.parse_args(argv)
     try:
         import matplotlib
@@ -134,8 +135,9 @@ def main(argv):
     inst_path = os.path.join(args.out, f"{label}_instances.png")
     plot_bic(history, bic_path, label)
     plot_instances(words, alphabet_size, inst_path, label)
-    print(bic_path)
-    print(inst_path)
+    if not args.quiet:
+        print(bic_path)
+        print(inst_path)
     return 0
 
 

@@ -3,7 +3,7 @@
 # SPDX-License-Identifier: MIT
 """Plots of a recur3d sweep table (sweep.csv, written by `recur3d sweep`).
 
-    plot_sweep.py SWEEP.csv --out DIR
+    plot_sweep.py SWEEP.csv --out DIR [--quiet]
 
 The grid keys are the columns between "point" and "status"; the first is the curve parameter
 (e.g. features.delta_m), the second (if any) runs along each curve (e.g. likelihood.lambda).
@@ -121,6 +121,7 @@ def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("table", help="sweep.csv")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
+    parser.add_argument("--quiet", action="store_true", help="do not print the written paths")
     args = parser.parse_args(argv)
     try:
         import matplotlib
@@ -135,8 +136,9 @@ def main(argv):
              os.path.join(args.out, "bic_alphabet.png")]
     plot_compression(keys, table, paths[0])
     plot_bic(keys, table, paths[1])
-    for p in paths:
-        print(p)
+    if not args.quiet:
+        for p in paths:
+            print(p)
     return 0
 
 
