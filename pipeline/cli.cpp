@@ -80,7 +80,7 @@ PipelineConfig ConfigOptions::resolve() const {
 
 void add_common_options(CLI::App& app, GlobalOptions& global) {
     app.add_option("--threads,-j", global.threads, "worker threads (0 = all cores)")
-        ->check(CLI::Validator(check_thread_count, "N>=0"))
+        ->check(CLI::Validator(check_thread_count, ""))
         ->capture_default_str();
     auto* quiet =
         app.add_flag("--quiet,-q", global.quiet, "warnings and errors only, no progress line");

@@ -72,6 +72,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         validate(config, "--target-inliers");
     }
     check_output_path(o.out);
+    const OutputLock lock(o.out);
     const auto t0 = std::chrono::steady_clock::now();
     const Dataset data = io::read_dataset(o.input, config.input);
     spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(), data.total_points());
@@ -168,6 +169,7 @@ void write_decoded(const std::string& path, const Dataset& d, const std::string&
 
 int run_decompress(const DecompressOptions& o) {
     check_output_path(o.out);
+    const OutputLock lock(o.out);
     const auto t0 = std::chrono::steady_clock::now();
     const io::R3dFile file = io::read_r3d(o.in);
     std::unique_ptr<codec::DecodedAlphabet> linked;

@@ -14,6 +14,7 @@
 #include "io/r3d_file.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/inspect.hpp"
+#include "pipeline/paths.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -62,9 +63,9 @@ int run_inspect(const InspectOptions& options) {
 
 int run_convert(const ConvertOptions& options) {
     const PipelineConfig config = options.config.resolve();
+    check_output_path(options.out);
+    const OutputLock lock(options.out);
     const Dataset data = io::read_dataset(options.in, config.input);
-    const std::filesystem::path parent = std::filesystem::path(options.out).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
     // The effective config goes into the file, so the conversion can be repeated from it (its
     // run and render sections, which cannot change data, left out as in every data set file).
     io::write_dataset_h5(options.out, data, result_yaml(config));

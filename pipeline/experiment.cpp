@@ -19,6 +19,7 @@
 #include "pipeline/evaluation.hpp"
 #include "pipeline/learning_session.hpp"
 #include "pipeline/metric_columns.hpp"
+#include "pipeline/paths.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
 
@@ -124,6 +125,17 @@ std::unique_ptr<io::Checkpoint> checkpoint_to_resume(const Experiment& e,
     return c;
 }
 
+// Every file the run will write is checked (folder created, writable) and the model file claimed
+// against a second process, before the input is read or anything is learned.
+std::unique_ptr<OutputLock> claim_outputs(const Experiment& e) {
+    if (e.files.model.empty()) throw std::invalid_argument("run_experiment: no model file");
+    const ExperimentFiles& f = e.files;
+    for (const auto* p :
+         {&f.model, &f.checkpoint, &f.ply, &f.recon_png, &f.original_png, &f.words_png})
+        if (!p->empty()) check_output_path(p->string());
+    return std::make_unique<OutputLock>(f.model.string());
+}
+
 }  // namespace
 
 Dataset load_experiment_input(const ExperimentInput& input,
@@ -206,6 +218,7 @@ bool same_config(const std::string& stored_yaml, const PipelineConfig& config) {
 }
 
 ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path& cache_dir) {
+    const auto claim = claim_outputs(e);
     std::string data_path;
     const Dataset data = load_experiment_input(e.input, e.config, cache_dir, &data_path);
     return run_experiment(e, data, data_path);
@@ -214,10 +227,8 @@ ExperimentResult run_experiment(const Experiment& e, const std::filesystem::path
 ExperimentResult run_experiment(const Experiment& e,
                                 const Dataset& data,
                                 const std::string& data_path) {
-    if (e.files.model.empty()) throw std::invalid_argument("run_experiment: no model file");
     // Refused at once, not after minutes of learning at the first checkpoint or the end.
-    if (e.files.model.has_parent_path())
-        std::filesystem::create_directories(e.files.model.parent_path());
+    const auto claim = claim_outputs(e);
     ExperimentResult result;
     result.data_path = data_path;
     std::unique_ptr<Alphabet> alphabet;

@@ -14,6 +14,7 @@
 #include "io/features_file.hpp"
 #include "io/ply.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/paths.hpp"
 #include "stages/feature_extraction.hpp"
 
 namespace recur3d::pipeline {
@@ -51,6 +52,9 @@ void write_features_ply(const std::string& path, const DatasetFeatures& features
 
 int run_features(const FeaturesOptions& opts) {
     const PipelineConfig config = opts.config.resolve();
+    check_output_path(opts.out);
+    if (!opts.ply.empty()) check_output_path(opts.ply);
+    const OutputLock lock(opts.out);
     spdlog::info("config:\n{}", to_yaml(config));
     auto start = std::chrono::steady_clock::now();
     const Dataset data = io::read_dataset(opts.input, config.input);

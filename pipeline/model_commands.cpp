@@ -13,6 +13,7 @@
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/experiment.hpp"
+#include "pipeline/paths.hpp"
 #include "stages/data_cloud.hpp"
 
 namespace recur3d::pipeline {
@@ -81,6 +82,8 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
 }
 
 int run_reconstruct(const ModelCommandOptions& o) {
+    check_output_path(o.out);
+    const OutputLock lock(o.out);
     const io::ModelFile model = io::read_model_file(o.model);
     const Reconstruction r = reconstruct(model.alphabet, model.model, model.epsilon_m);
     if (o.input.empty()) {

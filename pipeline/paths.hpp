@@ -21,8 +21,29 @@ std::string source_commit();
 std::string machine_description();
 
 /// Checks before any work that `path` can be written: creates a missing parent folder, and
-/// throws std::runtime_error naming the path if the folder is not writable.
+/// throws std::runtime_error naming the path if it is a folder or its folder is not writable.
 void check_output_path(const std::string& path);
+
+/// Checks before any work that the output folder `dir` can be written: creates it if missing,
+/// throws std::runtime_error naming it if it is a file or not writable.
+void check_output_folder(const std::filesystem::path& dir);
+
+/// An exclusive claim on an output file for the lifetime of the object: PATH.lock, held with
+/// flock(2), so a second process writing the same output is refused at once (naming the path and
+/// the holder's pid) instead of racing the first. The kernel drops the lock when its holder
+/// dies, so a lock file left by a killed run does not block the next one. Nested claims on the
+/// same path within one process are allowed (the outer one owns the lock).
+class OutputLock {
+public:
+    explicit OutputLock(const std::string& path);
+    ~OutputLock();
+    OutputLock(const OutputLock&) = delete;
+    OutputLock& operator=(const OutputLock&) = delete;
+
+private:
+    std::string lock_path_;
+    int fd_ = -1;  ///< -1: nested claim, the lock belongs to an outer OutputLock
+};
 
 /// Runs argv[0] with the arguments (no shell); returns its exit status (-1 if it did not run).
 int run_program(const std::vector<std::string>& argv);

@@ -14,6 +14,7 @@
 #include "io/png.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
+#include "pipeline/paths.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -61,11 +62,15 @@ int run_render(const RenderCommandOptions& o) {
         p.max_z_m = o.z_range[1];
         if (!(p.max_z_m > p.min_z_m)) throw UsageError("--z-range needs MIN < MAX");
     }
+    check_output_path(o.out);
+    const OutputLock lock(o.out);
     render_ply_to_png(o.ply, o.out, p);
     return 0;
 }
 
 int run_gallery(const RenderCommandOptions& o) {
+    check_output_path(o.out);
+    const OutputLock lock(o.out);
     const io::ModelFile model = io::read_model_file(o.model);
     const Image image = render_word_gallery(model, o.count, o.tile_px);
     spdlog::info("{}: {} words, {} instances; gallery of the {} most used", o.model,

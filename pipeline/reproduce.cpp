@@ -268,7 +268,7 @@ Plan load_plan(const std::filesystem::path& path) {
 }
 
 std::vector<ReproduceRow> reproduce(const Plan& plan, const ReproduceOptions& options) {
-    std::filesystem::create_directories(options.out);
+    check_output_folder(options.out);
     const std::filesystem::path real_data =
         options.real_data.empty() ? plan.real_data : options.real_data;
     const auto start = std::chrono::steady_clock::now();

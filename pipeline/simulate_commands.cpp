@@ -20,6 +20,7 @@
 #include "pipeline/experiment.hpp"
 #include "pipeline/inspect.hpp"
 #include "pipeline/paper.hpp"
+#include "pipeline/paths.hpp"
 #include "pipeline/render_command.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
@@ -122,7 +123,9 @@ void demo_compress(const Dataset& data,
 int run_demo(const DemoOptions& o, const GlobalOptions& global) {
     const PipelineConfig config = o.config.resolve();
     const std::filesystem::path dir(o.out_dir);
+    check_output_folder(dir);
     const std::string data_path = (dir / "corridor_person.h5").string();
+    const OutputLock lock(data_path);
     simulate_and_write("corridor_person", config, data_path);
     // Inspect what the file holds, not the in-memory copy: this also checks the file.
     const Dataset data = io::read_dataset_h5(data_path);
@@ -186,6 +189,8 @@ void register_simulate_commands(CLI::App& app, const GlobalOptions& global, Acti
             PipelineConfig config = sim_opts->config.resolve();
             if (seed_given) config.seed = sim_opts->seed;
             if (noise_given) config.simulator.noise_sigma_m = sim_opts->noise_m;
+            check_output_path(sim_opts->out);
+            const OutputLock lock(sim_opts->out);
             simulate_and_write(sim_opts->preset, config, sim_opts->out);
             return 0;
         };

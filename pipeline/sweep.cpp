@@ -342,7 +342,7 @@ void register_sweep_command(CLI::App& app, const GlobalOptions& global, Action& 
             }
             options.show_progress = !global.quiet;
             options.plots = !o->no_plots;
-            std::filesystem::create_directories(options.out);
+            check_output_folder(options.out);
             add_log_file(options.out / "sweep.log");
             if (o->merge) {
                 std::vector<std::filesystem::path> dirs(o->from.begin(), o->from.end());
