@@ -13,6 +13,7 @@
 #include "io/hdf5_dataset.hpp"
 #include "io/r3d_file.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/export.hpp"
 #include "pipeline/inspect.hpp"
 #include "pipeline/paths.hpp"
 
@@ -63,12 +64,13 @@ int run_inspect(const InspectOptions& options) {
 
 int run_convert(const ConvertOptions& options) {
     const PipelineConfig config = options.config.resolve();
+    check_export_format(options.out);
     check_output_path(options.out);
     const OutputLock lock(options.out);
     const Dataset data = io::read_dataset(options.in, config.input);
     // The effective config goes into the file, so the conversion can be repeated from it (its
     // run and render sections, which cannot change data, left out as in every data set file).
-    io::write_dataset_h5(options.out, data, result_yaml(config));
+    export_dataset(options.out, data, result_yaml(config));
     spdlog::info("wrote {}: {} scans, {} points (dropped {})", options.out, data.scans.size(),
                  data.total_points(), [&] {
                      std::size_t n = 0;
@@ -97,10 +99,13 @@ void register_data_commands(CLI::App& app, const GlobalOptions& /*global*/, Acti
 
     auto convert_opts = std::make_shared<ConvertOptions>();
     CLI::App* convert = app.add_subcommand(
-        "convert", "read any supported input and write it as an HDF5 data set (with the config)");
+        "convert",
+        "read any supported input and write it in the format the --out extension names (an .h5 "
+        "data set keeps every scan's pose and the config)");
     convert->add_option("input", convert_opts->in, "scan file, folder or data set" + format_list())
         ->required();
-    convert->add_option("--out,-o", convert_opts->out, "output HDF5 data set (.h5)")->required();
+    convert->add_option("--out,-o", convert_opts->out, "output file: " + export_formats())
+        ->required();
     convert_opts->config.add_to(*convert);
     convert->callback([&action, convert_opts] {
         action = [convert_opts] { return run_convert(*convert_opts); };

@@ -13,6 +13,7 @@
 #include "pipeline/cli.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/experiment.hpp"
+#include "pipeline/export.hpp"
 #include "pipeline/paths.hpp"
 #include "stages/data_cloud.hpp"
 
@@ -30,6 +31,7 @@ struct ModelCommandOptions {
     bool seed_given = false;
     bool serial = false;
     bool json = false;
+    bool plain = false;      // reconstruct: no colours
     std::string checkpoint;  // "" = OUT.ckpt
     std::size_t checkpoint_every = RunConfig{}.checkpoint_every;
     bool checkpoint_every_given = false;
@@ -43,13 +45,15 @@ Dataset load_input(const std::string& path, const PipelineConfig& config) {
     return data;
 }
 
-void write_coloured_ply(const std::string& path,
-                        const io::ModelFile& model,
-                        const Reconstruction& r,
-                        const PointCloud* uncovered) {
+// In the format the extension names; colours (PLY only) unless `plain`.
+void write_reconstruction(const std::string& path,
+                          const io::ModelFile& model,
+                          const Reconstruction& r,
+                          const PointCloud* uncovered,
+                          bool plain) {
     const auto coloured = colour_reconstruction(
         r, most_frequent_word(model.model, model.alphabet.words.size()), uncovered);
-    io::write_ply(path, coloured.points, &coloured.rgb, io::PlyEncoding::kBinaryLittleEndian);
+    export_cloud(path, coloured.points, plain ? nullptr : &coloured.rgb, model.config_yaml);
     spdlog::info("wrote {} ({} points)", path, coloured.points.size());
 }
 
@@ -82,12 +86,13 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
 }
 
 int run_reconstruct(const ModelCommandOptions& o) {
+    check_export_format(o.out);
     check_output_path(o.out);
     const OutputLock lock(o.out);
     const io::ModelFile model = io::read_model_file(o.model);
     const Reconstruction r = reconstruct(model.alphabet, model.model, model.epsilon_m);
     if (o.input.empty()) {
-        write_coloured_ply(o.out, model, r, nullptr);
+        write_reconstruction(o.out, model, r, nullptr, o.plain);
         return 0;
     }
     const PipelineConfig config = model_config(model, o.model);
@@ -96,7 +101,7 @@ int run_reconstruct(const ModelCommandOptions& o) {
     const auto sigmas = compute_sigmas(data, config.likelihood);
     // Black = original points no R̂ point explains within one beam spacing (2σ_i).
     const PointCloud uncovered = uncovered_points(cloud.points(), sigmas, r.points, 2.0);
-    write_coloured_ply(o.out, model, r, &uncovered);
+    write_reconstruction(o.out, model, r, &uncovered, o.plain);
     return 0;
 }
 
@@ -163,9 +168,11 @@ void register_model_commands(CLI::App& app, const GlobalOptions& global, Action&
         action = [o, &global] { return run_learn_or_encode(*o, global, true); };
     });
 
-    auto* recon = app.add_subcommand("reconstruct", "write the reconstruction R^ as coloured PLY");
+    auto* recon = app.add_subcommand(
+        "reconstruct", "write the reconstruction R^ (coloured PLY, or PCD, XYZ, HDF5 points)");
     recon->add_option("--model,-m", o->model, "model file")->required()->check(CLI::ExistingFile);
-    recon->add_option("--out,-o", o->out, "PLY file to write")->required();
+    recon->add_option("--out,-o", o->out, "file to write: " + export_formats())->required();
+    recon->add_flag("--plain", o->plain, "plain points: no colours in a PLY file");
     recon->add_option("--input,-i", o->input,
                       "original data: points not covered within 2 sigma are added in black");
     recon->callback([o, &action] { action = [o] { return run_reconstruct(*o); }; });

@@ -16,6 +16,9 @@
 
 #include "io/hdf5_dataset.hpp"
 #include "io/model_file.hpp"
+#include "io/pcd.hpp"
+#include "io/ply.hpp"
+#include "io/xyz.hpp"
 #include "sim/simulator.hpp"
 #include "tests/support/cli.hpp"
 
@@ -220,6 +223,80 @@ TEST_F(CliFirstContactTest, TwoLearnsOnOneOutDoNotBothWrite) {
     EXPECT_GT(io::read_model_file(file("m.h5")).alphabet.words.size(), 0u);
     EXPECT_FALSE(fs::exists(file("m.h5.ckpt")));
     EXPECT_FALSE(fs::exists(file("m.h5.lock")));
+}
+
+// The first bytes of each format, as their specifications fix them.
+TEST_F(CliFirstContactTest, ConvertWritesTheFormatItsExtensionNames) {
+    Dataset one;
+    one.name = "one";
+    Scan s;
+    s.name = "s";
+    for (int i = 0; i < 50; ++i)
+        s.points.emplace_back(0.25f * static_cast<float>(i), 1.0f + 0.125f * static_cast<float>(i),
+                              -0.5f);
+    s.T_world_sensor.translation() = Eigen::Vector3d(0, 0, 0);
+    s.raw_points = s.points.size();
+    one.scans.push_back(s);
+    io::write_dataset_h5(file("in.h5"), one, "");
+    const io::InputConfig keep_all = [] {
+        io::InputConfig c;
+        c.drop_duplicates = false;
+        return c;
+    }();
+    const auto expect_points = [&](const Scan& got, const std::string& what) {
+        ASSERT_EQ(got.points.size(), s.points.size()) << what;
+        for (std::size_t i = 0; i < s.points.size(); ++i)
+            EXPECT_EQ(got.points[i], s.points[i]) << what << " point " << i;
+    };
+    struct Case {
+        std::string name;
+        std::string magic;
+    };
+    for (const Case& c :
+         {Case{"o.ply", "ply\nformat binary_little_endian 1.0\n"}, Case{"o.pcd", "# .PCD v0.7"},
+          Case{"o.xyz", "# x y z"}, Case{"o.h5", "\x89HDF\r\n\x1a\n"}}) {
+        const Result r = run("convert " + q("in.h5") + " --out " + q(c.name) + " -q");
+        ASSERT_EQ(r.exit_code, 0) << c.name << "\n" << r.log;
+        EXPECT_EQ(test::file_bytes(file(c.name)).substr(0, c.magic.size()), c.magic) << c.name;
+    }
+    expect_points(io::read_ply(file("o.ply"), keep_all), "ply");
+    expect_points(io::read_pcd(file("o.pcd"), keep_all), "pcd");
+    expect_points(io::read_xyz(file("o.xyz"), keep_all), "xyz");
+    expect_points(io::read_dataset_h5(file("o.h5")).scans.at(0), "h5");
+    // An extension nothing writes: refused before reading, with the ones that work.
+    const Result r = run("convert " + q("in.h5") + " --out " + q("o.las2"));
+    EXPECT_EQ(r.exit_code, 2) << r.log;
+    EXPECT_TRUE(has(r.log, "cannot write '.las2' files; use .h5")) << r.log;
+    EXPECT_FALSE(fs::exists(file("o.las2")));
+}
+
+TEST_F(CliFirstContactTest, ReconstructWritesPlyPcdXyzAndPlainPoints) {
+    write_tiny("in.h5");
+    ASSERT_EQ(run("learn --input " + q("in.h5") + " --out " + q("m.h5") +
+                  " --set learning.max_candidates=10 --set features.delta_m=0.08 -q")
+                  .exit_code,
+              0);
+    for (const char* name : {"r.ply", "r.pcd", "r.xyz", "r.h5"})
+        ASSERT_EQ(run("reconstruct --model " + q("m.h5") + " --out " + q(name) + " -q").exit_code,
+                  0)
+            << name;
+    ASSERT_EQ(run("reconstruct --model " + q("m.h5") + " --out " + q("plain.ply") + " --plain -q")
+                  .exit_code,
+              0);
+    io::InputConfig keep_all;
+    keep_all.drop_duplicates = false;
+    const Scan coloured = io::read_ply(file("r.ply"), keep_all);
+    ASSERT_GT(coloured.points.size(), 0u);
+    EXPECT_TRUE(has(test::file_bytes(file("r.ply")).substr(0, 300), "property uchar red"));
+    EXPECT_FALSE(has(test::file_bytes(file("plain.ply")).substr(0, 300), "red"));
+    const std::vector<Scan> others{
+        io::read_ply(file("plain.ply"), keep_all), io::read_pcd(file("r.pcd"), keep_all),
+        io::read_xyz(file("r.xyz"), keep_all), io::read_dataset_h5(file("r.h5")).scans.at(0)};
+    for (const Scan& other : others) {
+        ASSERT_EQ(other.points.size(), coloured.points.size());
+        for (std::size_t i = 0; i < other.points.size(); ++i)
+            ASSERT_EQ(other.points[i], coloured.points[i]) << i;
+    }
 }
 
 }  // namespace
