@@ -158,7 +158,7 @@ TEST_F(CliFirstContactTest, OutIsCheckedBeforeTheInputIsRead) {
     }
     // An existing folder is not a file name.
     fs::create_directories(file("folder"));
-    const Result r = run("convert " + q("none.h5") + " --out " + q("folder"));
+    const Result r = run("learn --input " + q("none.h5") + " --out " + q("folder"));
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_TRUE(has(r.log, "is a folder")) << r.log;
 }
