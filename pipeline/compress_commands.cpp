@@ -21,6 +21,7 @@
 #include "pipeline/compact.hpp"
 #include "pipeline/compress.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/sanity.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/metrics.hpp"
@@ -76,6 +77,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     const auto t0 = std::chrono::steady_clock::now();
     const Dataset data = io::read_dataset(o.input, config.input);
     spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(), data.total_points());
+    warn_about_settings(data, config);
     CompressRequest request;
     request.input_path = o.input;
     request.alphabet_path = o.alphabet;

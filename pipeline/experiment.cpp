@@ -20,6 +20,7 @@
 #include "pipeline/learning_session.hpp"
 #include "pipeline/metric_columns.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/sanity.hpp"
 #include "sim/simulator.hpp"
 #include "stages/data_cloud.hpp"
 
@@ -248,6 +249,7 @@ ExperimentResult run_experiment(const Experiment& e,
         return result;
     }
 
+    warn_about_settings(data, config);
     RunOptions options;
     options.input_path = data_path;
     options.show_progress = e.show_progress;

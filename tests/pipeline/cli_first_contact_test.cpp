@@ -299,5 +299,19 @@ TEST_F(CliFirstContactTest, ReconstructWritesPlyPcdXyzAndPlainPoints) {
     }
 }
 
+TEST_F(CliFirstContactTest, LearnWarnsAboutADeltaThatCannotWork) {
+    write_tiny("in.h5");
+    // The warning comes before the run (with -q too); the run goes on.
+    const Result small = run("learn --input " + q("in.h5") + " --out " + q("m.h5") +
+                             " --set learning.max_candidates=2 --set features.delta_m=0.004 -q");
+    EXPECT_EQ(small.exit_code, 0) << small.log;
+    EXPECT_TRUE(has(small.log, "features.delta_m = 0.004 m is below 1.5 point spacings"))
+        << small.log;
+    const Result fine = run("learn --input " + q("in.h5") + " --out " + q("m2.h5") +
+                            " --set learning.max_candidates=2 --set features.delta_m=0.08 -q");
+    EXPECT_EQ(fine.exit_code, 0) << fine.log;
+    EXPECT_FALSE(has(fine.log, "features.delta_m =")) << fine.log;
+}
+
 }  // namespace
 }  // namespace recur3d
