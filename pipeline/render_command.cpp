@@ -6,10 +6,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <numeric>
 
+#include "io/dataset_reader.hpp"
 #include "io/ply_color.hpp"
 #include "io/png.hpp"
 #include "pipeline/cli.hpp"
@@ -46,11 +49,13 @@ struct RenderCommandOptions {
 
 int run_render(const RenderCommandOptions& o) {
     PictureOptions p;
+    PipelineConfig config;
     try {
         p.view = parse_camera_view(o.view);
         p.width = o.width;
         p.height = o.height;
-        p.render = o.config.resolve().render;
+        config = o.config.resolve();
+        p.render = config.render;
         if (o.point_size_px_given) p.render.point_radius_px = o.point_size_px;
         if (o.point_size_m_given) p.render.point_radius_m = o.point_size_m;
         p.render.validate();
@@ -64,7 +69,20 @@ int run_render(const RenderCommandOptions& o) {
     }
     check_output_path(o.out);
     const OutputLock lock(o.out);
-    render_ply_to_png(o.ply, o.out, p);
+    std::string ext = std::filesystem::path(o.ply).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".ply") {  // its own colours, if it has them
+        render_ply_to_png(o.ply, o.out, p);
+        return 0;
+    }
+    // Any other input: read as `inspect` would (the config's input section), every scan in the
+    // world frame, coloured by height.
+    const Dataset data = io::read_dataset(o.ply, config.input);
+    PointCloud points;
+    for (const Scan& s : data.scans) points.insert(points.end(), s.points.begin(), s.points.end());
+    spdlog::info("read {}: {} scans, {} points (coloured by height)", o.ply, data.scans.size(),
+                 points.size());
+    write_image(o.out, render_cloud(points, {}, p));
     return 0;
 }
 
@@ -183,10 +201,14 @@ void register_render_commands(CLI::App& app, const GlobalOptions& /*global*/, Ac
     auto o = std::make_shared<RenderCommandOptions>();
 
     auto* render =
-        app.add_subcommand("render", "render a PLY point cloud (with its colours) to PNG");
-    render->add_option("--ply", o->ply, "PLY file (ascii or binary; red green blue if present)")
+        app.add_subcommand("render", "render a point cloud or any supported input to PNG");
+    render
+        ->add_option("--input,-i,--ply", o->ply,
+                     "a PLY file (its red green blue if present) or any other supported input: a "
+                     "scan, a folder, a data set (coloured by height; the config's input: "
+                     "section says how to read it)")
         ->required()
-        ->check(CLI::ExistingFile);
+        ->check(CLI::ExistingPath);
     render->add_option("--out,-o", o->out, "PNG file to write")->required();
     render->add_option("--view", o->view, "viewpoint: perspective (oblique, 35 deg down) or top")
         ->check(CLI::IsMember({"perspective", "top"}));

@@ -313,5 +313,22 @@ TEST_F(CliFirstContactTest, LearnWarnsAboutADeltaThatCannotWork) {
     EXPECT_FALSE(has(fine.log, "features.delta_m =")) << fine.log;
 }
 
+TEST_F(CliFirstContactTest, RenderTakesAnySupportedInput) {
+    write_tiny("in.h5");
+    ASSERT_EQ(run("convert " + q("in.h5") + " --out " + q("in.pcd") + " -q").exit_code, 0);
+    const std::string png_magic = "\x89PNG\r\n\x1a\n";
+    for (const char* input : {"in.h5", "in.pcd"}) {
+        const std::string out = std::string(input) + ".png";
+        const Result r =
+            run("render --input " + q(input) + " --out " + q(out) + " --width 120 --height 90");
+        ASSERT_EQ(r.exit_code, 0) << input << "\n" << r.log;
+        EXPECT_TRUE(has(r.log, "coloured by height")) << r.log;
+        EXPECT_EQ(test::file_bytes(file(out)).substr(0, 8), png_magic) << input;
+    }
+    // --ply is still accepted (the old name).
+    ASSERT_EQ(run("convert " + q("in.h5") + " --out " + q("in.ply") + " -q").exit_code, 0);
+    EXPECT_EQ(run("render --ply " + q("in.ply") + " --out " + q("p.png") + " -q").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace recur3d
