@@ -12,6 +12,7 @@
 
 #include "io/hdf5_dataset.hpp"
 #include "io/kitti_bin.hpp"
+#include "io/las.hpp"
 #include "io/manifest.hpp"
 #include "io/pcd.hpp"
 #include "io/ply.hpp"
@@ -35,22 +36,24 @@ std::optional<InputFormat> format_by_extension(const std::string& path) {
     if (ext == ".3d") return InputFormat::k3dtk;
     if (ext == ".yaml" || ext == ".yml") return InputFormat::kManifest;
     if (ext == ".h5" || ext == ".hdf5") return InputFormat::kH5;
+    if (ext == ".las") return InputFormat::kLas;
     return std::nullopt;
 }
 
 bool is_scan_format(std::optional<InputFormat> f) {
     return f == InputFormat::kPcd || f == InputFormat::kPly || f == InputFormat::kXyz ||
-           f == InputFormat::kKitti || f == InputFormat::k3dtk;
+           f == InputFormat::kKitti || f == InputFormat::k3dtk || f == InputFormat::kLas;
 }
 
 InputFormat resolve_format(const std::string& path, InputFormat configured) {
     if (configured != InputFormat::kAuto) return configured;
     const std::optional<InputFormat> f = format_by_extension(path);
     if (!f)
-        throw std::runtime_error(
-            path + ": unknown file type '" + fs::path(path).extension().string() +
-            "'; expected .pcd .ply .xyz .txt .asc .bin .3d .yaml .yml .h5 .hdf5 or a folder, or "
-            "set input.format");
+        throw std::runtime_error(path + ": unknown file type '" +
+                                 fs::path(path).extension().string() +
+                                 "'; expected .pcd .ply .xyz .txt .asc .bin .3d .las .yaml .yml "
+                                 ".h5 .hdf5 or a folder, or "
+                                 "set input.format");
     return *f;
 }
 
@@ -66,11 +69,13 @@ RawScan read_raw_scan(const std::string& path, InputFormat format, const InputCo
             return read_kitti_bin_raw(path, config);
         case InputFormat::k3dtk:
             return read_scan3d_raw(path, config);
+        case InputFormat::kLas:
+            return read_las_raw(path, config);
         default:
             break;
     }
     throw std::runtime_error(path +
-                             ": expected a scan format (pcd, ply, xyz, kitti, 3dtk), found '" +
+                             ": expected a scan format (pcd, ply, xyz, kitti, 3dtk, las), found '" +
                              std::string(enum_name(format)) + "'");
 }
 
@@ -166,6 +171,7 @@ std::vector<std::string> supported_formats() {
             "xyz: .xyz .txt .asc (text x y z [more columns], '#' comments)",
             "kitti: .bin (KITTI velodyne float32 x y z intensity)",
             "3dtk: .3d (3DTK uos scanNNN.3d in cm with scanNNN.pose or .frames)",
+            "las: .las (ASPRS LAS 1.0-1.4, point formats 0-3 and 6-8; not LAZ)",
             "manifest: .yaml .yml (list of scan files with pose, alpha and unit overrides)",
             "h5: .h5 .hdf5 (recur3d HDF5 data set)",
             "folder: every scan file in it, in name order"};

@@ -11,11 +11,13 @@
 namespace recur3d::io {
 
 /// The file format of an input.
-enum class InputFormat { kAuto, kPcd, kPly, kXyz, kKitti, k3dtk, kH5, kManifest };
+enum class InputFormat { kAuto, kPcd, kPly, kXyz, kKitti, k3dtk, kH5, kManifest, kLas };
 inline constexpr EnumName<InputFormat> kInputFormatNames[] = {
-    {InputFormat::kAuto, "auto"}, {InputFormat::kPcd, "pcd"},          {InputFormat::kPly, "ply"},
-    {InputFormat::kXyz, "xyz"},   {InputFormat::kKitti, "kitti"},      {InputFormat::k3dtk, "3dtk"},
-    {InputFormat::kH5, "h5"},     {InputFormat::kManifest, "manifest"}};
+    {InputFormat::kAuto, "auto"},   {InputFormat::kPcd, "pcd"},
+    {InputFormat::kPly, "ply"},     {InputFormat::kXyz, "xyz"},
+    {InputFormat::kKitti, "kitti"}, {InputFormat::k3dtk, "3dtk"},
+    {InputFormat::kH5, "h5"},       {InputFormat::kManifest, "manifest"},
+    {InputFormat::kLas, "las"}};
 constexpr std::span<const EnumName<InputFormat>> enum_names(InputFormat) {
     return kInputFormatNames;
 }
@@ -32,7 +34,7 @@ constexpr std::span<const EnumName<PoseSource>> enum_names(PoseSource) { return 
 /// How scans are read: unit conversion, range gates and α overrides. A manifest entry can
 /// override each of these per scan.
 struct InputConfig {
-    /// auto (by extension), pcd, ply, xyz, kitti, 3dtk, h5, manifest.
+    /// auto (by extension), pcd, ply, xyz, kitti, 3dtk, h5, manifest, las.
     InputFormat format = InputFormat::kAuto;
     double unit_scale = 0.0;   ///< multiply coordinates by this to get metres; 0 = format default
     double min_range_m = 0.0;  ///< drop points closer to the sensor (self-hits); >= 0

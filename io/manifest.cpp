@@ -15,9 +15,9 @@
 namespace recur3d::io {
 namespace {
 
-const std::set<InputFormat> kScanFormats = {InputFormat::kAuto,  InputFormat::kPcd,
-                                            InputFormat::kPly,   InputFormat::kXyz,
-                                            InputFormat::kKitti, InputFormat::k3dtk};
+const std::set<InputFormat> kScanFormats = {
+    InputFormat::kAuto,  InputFormat::kPcd,  InputFormat::kPly, InputFormat::kXyz,
+    InputFormat::kKitti, InputFormat::k3dtk, InputFormat::kLas};
 
 // Reads the keys of a YAML map into InputConfig fields (the config's visit() order).
 class InputReader {

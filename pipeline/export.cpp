@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/hdf5_dataset.hpp"
+#include "io/las.hpp"
 #include "io/pcd.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
@@ -16,7 +17,7 @@
 namespace recur3d::pipeline {
 namespace {
 
-enum class ExportFormat { kH5, kPly, kPcd, kXyz };
+enum class ExportFormat { kH5, kPly, kPcd, kXyz, kLas };
 
 ExportFormat format_of(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
@@ -25,6 +26,7 @@ ExportFormat format_of(const std::string& path) {
     if (ext == ".ply") return ExportFormat::kPly;
     if (ext == ".pcd") return ExportFormat::kPcd;
     if (ext == ".xyz" || ext == ".txt") return ExportFormat::kXyz;
+    if (ext == ".las") return ExportFormat::kLas;
     throw UsageError(path + ": cannot write '" +
                      (ext.empty() ? std::string("(no extension)") : ext) + "' files; use " +
                      export_formats());
@@ -38,7 +40,7 @@ PointCloud merged_points(const Dataset& data) {
 
 }  // namespace
 
-std::string export_formats() { return ".h5 (data set), .ply, .pcd, .xyz"; }
+std::string export_formats() { return ".h5 (data set), .ply, .pcd, .xyz, .las"; }
 
 void check_export_format(const std::string& path) { (void)format_of(path); }
 
@@ -82,6 +84,12 @@ void export_dataset(const std::string& path, const Dataset& data, const std::str
                 spdlog::info("{}: {} scans written in the world frame (XYZ has no poses)", path,
                              data.scans.size());
             io::write_xyz(path, merged_points(data));
+            return;
+        case ExportFormat::kLas:
+            if (data.scans.size() > 1)
+                spdlog::info("{}: {} scans written in the world frame (LAS has no poses)", path,
+                             data.scans.size());
+            io::write_las(path, merged_points(data));
             return;
     }
 }

@@ -12,7 +12,7 @@
 
 namespace recur3d::pipeline {
 
-/// The output formats by extension, for --help: ".h5 .ply .pcd .xyz".
+/// The output formats by extension, for --help: ".h5 .ply .pcd .xyz .las".
 std::string export_formats();
 
 /// Throws UsageError if `path` has no extension export_dataset/export_cloud can write, naming
@@ -22,7 +22,7 @@ void check_export_format(const std::string& path);
 /// Writes `data` as its extension says: .h5 a data set (every scan with its pose, and
 /// `config_yaml`); .pcd one scan with its VIEWPOINT (several are merged in the world frame at
 /// the identity, with a warning); .ply every scan's points in the world frame with each pose as
-/// a header comment; .xyz the points as text.
+/// a header comment; .xyz the points as text; .las LAS 1.2 format 0 (to 0.05 mm).
 void export_dataset(const std::string& path, const Dataset& data, const std::string& config_yaml);
 
 /// Writes a world-frame cloud as its extension says; `rgb` (one per point, may be null) is kept

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "io/hdf5_dataset.hpp"
+#include "io/las.hpp"
 #include "io/model_file.hpp"
 #include "io/pcd.hpp"
 #include "io/ply.hpp"
@@ -254,7 +255,7 @@ TEST_F(CliFirstContactTest, ConvertWritesTheFormatItsExtensionNames) {
     };
     for (const Case& c :
          {Case{"o.ply", "ply\nformat binary_little_endian 1.0\n"}, Case{"o.pcd", "# .PCD v0.7"},
-          Case{"o.xyz", "# x y z"}, Case{"o.h5", "\x89HDF\r\n\x1a\n"}}) {
+          Case{"o.las", "LASF"}, Case{"o.xyz", "# x y z"}, Case{"o.h5", "\x89HDF\r\n\x1a\n"}}) {
         const Result r = run("convert " + q("in.h5") + " --out " + q(c.name) + " -q");
         ASSERT_EQ(r.exit_code, 0) << c.name << "\n" << r.log;
         EXPECT_EQ(test::file_bytes(file(c.name)).substr(0, c.magic.size()), c.magic) << c.name;
@@ -263,6 +264,10 @@ TEST_F(CliFirstContactTest, ConvertWritesTheFormatItsExtensionNames) {
     expect_points(io::read_pcd(file("o.pcd"), keep_all), "pcd");
     expect_points(io::read_xyz(file("o.xyz"), keep_all), "xyz");
     expect_points(io::read_dataset_h5(file("o.h5")).scans.at(0), "h5");
+    const Scan las = io::read_las(file("o.las"), keep_all);  // 0.1 mm integer steps
+    ASSERT_EQ(las.points.size(), s.points.size());
+    for (std::size_t i = 0; i < s.points.size(); ++i)
+        EXPECT_LE((las.points[i] - s.points[i]).cwiseAbs().maxCoeff(), 0.5e-4f + 1e-6f) << i;
     // An extension nothing writes: refused before reading, with the ones that work.
     const Result r = run("convert " + q("in.h5") + " --out " + q("o.las2"));
     EXPECT_EQ(r.exit_code, 2) << r.log;
