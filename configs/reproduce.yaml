@@ -3,7 +3,7 @@
 # experiments are skipped with a note when the folder is absent.
 real_data: ../../shared/data/real
 
-# --quick: the same experiments with reduced budgets (about 10 minutes on 2 cores): fewer
+# --quick: the same experiments with reduced budgets (run time: see the README): fewer
 # candidates everywhere, and the multi-scan sets cut to their first scans (per experiment below).
 quick:
   set: ["learning.max_candidates=150"]
