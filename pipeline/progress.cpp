@@ -41,13 +41,24 @@ std::string Progress::line(std::size_t done, const std::string& detail) const {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
-    const double eta =
-        rate > 0.0 && total_ >= done ? static_cast<double>(total_ - done) / rate : NAN;
-    char buf[160];
+    // The rate of the last minute, for the ETA.
+    const auto now = std::chrono::steady_clock::now();
+    window_.emplace_back(now, done);
+    while (window_.size() > 2 &&
+           std::chrono::duration<double>(now - window_[1].first).count() >= 60.0)
+        window_.pop_front();
+    const double span = std::chrono::duration<double>(now - window_.front().first).count();
+    const double recent = span > 0.0 && done >= window_.front().second
+                              ? static_cast<double>(done - window_.front().second) / span
+                              : rate;
     const double pct =
         total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    const bool meaningful = pct >= 5.0 && elapsed >= 10.0 && recent > 0.0 && total_ >= done;
+    const std::string eta =
+        meaningful ? format_duration(static_cast<double>(total_ - done) / recent) : "...";
+    char buf[160];
     std::snprintf(buf, sizeof buf, "%s %zu/%zu (%.0f%%) %.2f/s ETA %s", label_.c_str(), done,
-                  total_, pct, rate, format_duration(eta).c_str());
+                  total_, pct, rate, eta.c_str());
     std::string out = buf;
     if (!detail.empty()) out += "  " + detail;
     return out;

@@ -4,11 +4,16 @@
 
 #include <chrono>
 #include <cstddef>
+#include <deque>
 #include <string>
+#include <utility>
 
 namespace recur3d::pipeline {
 
-/// A done/total progress line with rate and ETA for long work.
+/// A done/total progress line with rate and ETA for long work. The ETA is the work left divided
+/// by the rate over the last minute (not since the start: the first learning candidates are the
+/// slowest, so a mean since the start overestimates by up to 10x), and it is shown only once 5 %
+/// of the work and 10 s have passed ("ETA ..." until then).
 /// On a terminal it redraws one line on stderr (at most 5 times a second); otherwise (a log
 /// file, a cluster job) it logs an info line every 30 s, so overnight logs show the pace.
 /// Disabled (e.g. --quiet), it prints nothing; finish() still logs one info line. Destroyed
@@ -39,6 +44,8 @@ private:
     std::size_t done_ = 0;
     std::chrono::steady_clock::time_point start_;
     std::chrono::steady_clock::time_point last_print_;
+    /// (time, done) samples of the last minute, oldest first: the rate for the ETA.
+    mutable std::deque<std::pair<std::chrono::steady_clock::time_point, std::size_t>> window_;
 };
 
 }  // namespace recur3d::pipeline

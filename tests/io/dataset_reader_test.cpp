@@ -128,12 +128,13 @@ TEST(DatasetReader, Errors) {
     const fs::path dir = temp_dir();
     const std::string missing = (dir / "nope.pcd").string();
     EXPECT_EQ(error_of([&] { read_dataset(missing); }), missing + ": no such file or folder");
-    const std::string odd = (dir / "scan.las").string();
+    const std::string odd = (dir / "scan.e57").string();
     std::ofstream(odd) << "x";
-    EXPECT_EQ(error_of([&] { read_dataset(odd); }),
-              odd +
-                  ": unknown file type '.las'; expected .pcd .ply .xyz .txt .asc .bin .3d .yaml "
-                  ".yml .h5 .hdf5 or a folder, or set input.format");
+    EXPECT_EQ(
+        error_of([&] { read_dataset(odd); }),
+        odd +
+            ": unknown file type '.e57'; expected .pcd .ply .xyz .txt .asc .bin .3d .las .yaml "
+            ".yml .h5 .hdf5 or a folder, or set input.format");
     const fs::path empty = dir / "empty";
     fs::create_directories(empty);
     EXPECT_EQ(error_of([&] { read_dataset(empty.string()); }),

@@ -107,14 +107,15 @@ TEST(Config, UnknownEnumNameListsTheValidOnesWithKeyAndFile) {
         }
         return std::string("no exception");
     };
-    EXPECT_EQ(error("likelihood:\n  criterion: aic\n"),
-              "config key 'likelihood.criterion' in exp.yaml: expected bic, mdl or bytes, found 'aic'");
+    EXPECT_EQ(
+        error("likelihood:\n  criterion: aic\n"),
+        "config key 'likelihood.criterion' in exp.yaml: expected bic, mdl or bytes, found 'aic'");
     EXPECT_EQ(error("likelihood:\n  sigma_alpha: widest\n"),
               "config key 'likelihood.sigma_alpha' in exp.yaml: expected coarser, finer or mean, "
               "found 'widest'");
-    EXPECT_EQ(error("input:\n  format: las\n"),
+    EXPECT_EQ(error("input:\n  format: e57\n"),
               "config key 'input.format' in exp.yaml: expected auto, pcd, ply, xyz, kitti, 3dtk, "
-              "h5 or manifest, found 'las'");
+              "h5, manifest or las, found 'e57'");
     // Names are exact: no case folding.
     EXPECT_EQ(error("input:\n  pose: Frames\n"),
               "config key 'input.pose' in exp.yaml: expected pose or frames, found 'Frames'");
