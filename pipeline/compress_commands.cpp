@@ -21,6 +21,7 @@
 #include "pipeline/compact.hpp"
 #include "pipeline/compress.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/sanity.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/metrics.hpp"
@@ -72,9 +73,11 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         validate(config, "--target-inliers");
     }
     check_output_path(o.out);
+    const OutputLock lock(o.out);
     const auto t0 = std::chrono::steady_clock::now();
     const Dataset data = io::read_dataset(o.input, config.input);
     spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(), data.total_points());
+    warn_about_settings(data, config);
     CompressRequest request;
     request.input_path = o.input;
     request.alphabet_path = o.alphabet;
@@ -168,6 +171,7 @@ void write_decoded(const std::string& path, const Dataset& d, const std::string&
 
 int run_decompress(const DecompressOptions& o) {
     check_output_path(o.out);
+    const OutputLock lock(o.out);
     const auto t0 = std::chrono::steady_clock::now();
     const io::R3dFile file = io::read_r3d(o.in);
     std::unique_ptr<codec::DecodedAlphabet> linked;

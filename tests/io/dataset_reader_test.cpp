@@ -84,7 +84,8 @@ TEST(DatasetReader, GatesDuplicatesAndAlphaFromConfig) {
     const Scan& s = d.scans[0];
     EXPECT_EQ(s.raw_points, 8u);
     EXPECT_EQ(s.points.size(), 2u);
-    EXPECT_EQ(s.dropped.zero_range, 2u);
+    EXPECT_EQ(s.dropped.zero_range, 1u);  // 0 0 0
+    EXPECT_EQ(s.dropped.too_near, 1u);    // 0.2 0 0, below min_range_m
     EXPECT_EQ(s.dropped.duplicates, 1u);
     EXPECT_EQ(s.dropped.out_of_range, 2u);
     EXPECT_EQ(s.dropped.non_finite, 1u);
@@ -127,12 +128,13 @@ TEST(DatasetReader, Errors) {
     const fs::path dir = temp_dir();
     const std::string missing = (dir / "nope.pcd").string();
     EXPECT_EQ(error_of([&] { read_dataset(missing); }), missing + ": no such file or folder");
-    const std::string odd = (dir / "scan.las").string();
+    const std::string odd = (dir / "scan.e57").string();
     std::ofstream(odd) << "x";
-    EXPECT_EQ(error_of([&] { read_dataset(odd); }),
-              odd +
-                  ": unknown file type '.las'; expected .pcd .ply .xyz .txt .asc .bin .3d .yaml "
-                  ".yml .h5 .hdf5 or a folder, or set input.format");
+    EXPECT_EQ(
+        error_of([&] { read_dataset(odd); }),
+        odd +
+            ": unknown file type '.e57'; expected .pcd .ply .xyz .txt .asc .bin .3d .las .yaml "
+            ".yml .h5 .hdf5 or a folder, or set input.format");
     const fs::path empty = dir / "empty";
     fs::create_directories(empty);
     EXPECT_EQ(error_of([&] { read_dataset(empty.string()); }),
