@@ -106,7 +106,23 @@ Dataset refilter_h5(Dataset data, const InputConfig& config) {
 
 }  // namespace
 
-Dataset read_dataset(const std::string& path, const InputConfig& config) {
+// One entry of a data set, read when asked for: a scan file, a manifest entry, or a scan of an
+// HDF5 data set.
+struct ScanSource::Impl {
+    std::string path;
+    InputConfig config;
+    std::string name;
+    enum class Kind { kFiles, kManifest, kH5 } kind = Kind::kFiles;
+    std::vector<std::pair<std::string, InputFormat>> files;  // kFiles: in name order
+    Manifest manifest;                                       // kManifest
+    std::unique_ptr<H5DatasetReader> h5;                     // kH5
+};
+
+ScanSource::ScanSource(const std::string& path, const InputConfig& config)
+    : impl_(std::make_unique<Impl>()) {
+    Impl& m = *impl_;
+    m.path = path;
+    m.config = config;
     try {
         config.validate();
     } catch (const std::invalid_argument& e) {
@@ -114,44 +130,81 @@ Dataset read_dataset(const std::string& path, const InputConfig& config) {
     }
     std::error_code ec;
     if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no such file or folder");
-
-    Dataset data;
     if (fs::is_directory(path, ec)) {
-        data.name = folder_name(path);
-        std::vector<std::pair<std::string, InputFormat>> files;
+        m.name = folder_name(path);
         for (const auto& entry : fs::directory_iterator(path)) {
             if (!entry.is_regular_file()) continue;
             const std::string file = entry.path().string();
             const std::optional<InputFormat> f = format_by_extension(file);
             if (!is_scan_format(f) || (config.format != InputFormat::kAuto && config.format != *f))
                 continue;
-            files.emplace_back(file, *f);
+            m.files.emplace_back(file, *f);
         }
-        if (files.empty())
+        if (m.files.empty())
             throw std::runtime_error(path +
                                      ": expected scan files (.pcd .ply .xyz .txt .asc .bin "
                                      ".3d) in the folder, found none");
-        std::sort(files.begin(), files.end());
-        for (const auto& [file, f] : files)
-            data.scans.push_back(finish_scan(read_raw_scan(file, f, config), config));
-    } else {
-        const InputFormat format = resolve_format(path, config.format);
-        data.name = file_stem(path);
-        if (format == InputFormat::kManifest) {
-            const Manifest m = read_manifest(path, config);
-            data.name = m.name;
-            for (const ManifestScan& s : m.scans) {
-                RawScan raw =
-                    read_raw_scan(s.file, resolve_format(s.file, s.config.format), s.config);
-                if (s.T_world_file) raw.T_world_file = *s.T_world_file;
-                data.scans.push_back(finish_scan(std::move(raw), s.config));
-            }
-        } else if (format == InputFormat::kH5) {
-            data = refilter_h5(read_dataset_h5(path), config);
-        } else {
-            data.scans.push_back(finish_scan(read_raw_scan(path, format, config), config));
-        }
+        std::sort(m.files.begin(), m.files.end());
+        return;
     }
+    const InputFormat format = resolve_format(path, config.format);
+    m.name = file_stem(path);
+    if (format == InputFormat::kManifest) {
+        m.kind = Impl::Kind::kManifest;
+        m.manifest = read_manifest(path, config);
+        m.name = m.manifest.name;
+    } else if (format == InputFormat::kH5) {
+        m.kind = Impl::Kind::kH5;
+        m.h5 = std::make_unique<H5DatasetReader>(path);
+        m.name = m.h5->name();
+    } else {
+        m.files.emplace_back(path, format);
+    }
+}
+
+ScanSource::~ScanSource() = default;
+
+const std::string& ScanSource::name() const { return impl_->name; }
+
+std::size_t ScanSource::size() const {
+    switch (impl_->kind) {
+        case Impl::Kind::kManifest:
+            return impl_->manifest.scans.size();
+        case Impl::Kind::kH5:
+            return impl_->h5->size();
+        default:
+            return impl_->files.size();
+    }
+}
+
+Scan ScanSource::read(std::size_t i) const {
+    const Impl& m = *impl_;
+    if (i >= size())
+        throw std::out_of_range(m.path + ": scan " + std::to_string(i) + " of " +
+                                std::to_string(size()));
+    switch (m.kind) {
+        case Impl::Kind::kManifest: {
+            const ManifestScan& s = m.manifest.scans[i];
+            RawScan raw = read_raw_scan(s.file, resolve_format(s.file, s.config.format), s.config);
+            if (s.T_world_file) raw.T_world_file = *s.T_world_file;
+            return finish_scan(std::move(raw), s.config);
+        }
+        case Impl::Kind::kH5: {
+            Dataset one;
+            one.scans.push_back(m.h5->read(i));
+            return std::move(refilter_h5(std::move(one), m.config).scans.front());
+        }
+        default:
+            return finish_scan(read_raw_scan(m.files[i].first, m.files[i].second, m.config),
+                               m.config);
+    }
+}
+
+Dataset read_dataset(const std::string& path, const InputConfig& config) {
+    const ScanSource source(path, config);
+    Dataset data;
+    data.name = source.name();
+    for (std::size_t i = 0; i < source.size(); ++i) data.scans.push_back(source.read(i));
     std::size_t dropped = 0;
     for (const auto& s : data.scans) dropped += s.dropped.total();
     spdlog::info("{}: {} scans, {} points ({} dropped)", path, data.scans.size(),

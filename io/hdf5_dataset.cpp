@@ -75,49 +75,75 @@ void write_dataset_h5(const std::string& path,
     spdlog::debug("wrote {} ({} scans, {} points)", path, data.scans.size(), data.total_points());
 }
 
+struct H5DatasetReader::Impl {
+    std::string path;
+    H5File file;
+    std::string name;
+    std::vector<std::string> groups;
+};
+
+H5DatasetReader::H5DatasetReader(const std::string& path)
+    : impl_(std::make_unique<Impl>(Impl{path, H5File::open_read(path), {}, {}})) {
+    check_format(impl_->file, kFormatName, kFormatVersion);
+    impl_->name = impl_->file.read_attr_string("/", "name");
+    for (const std::string& child : impl_->file.list("scans"))
+        impl_->groups.push_back("scans/" + child);
+}
+
+H5DatasetReader::~H5DatasetReader() = default;
+H5DatasetReader::H5DatasetReader(H5DatasetReader&&) noexcept = default;
+H5DatasetReader& H5DatasetReader::operator=(H5DatasetReader&&) noexcept = default;
+
+const std::string& H5DatasetReader::name() const { return impl_->name; }
+
+std::size_t H5DatasetReader::size() const { return impl_->groups.size(); }
+
+Scan H5DatasetReader::read(std::size_t i) const {
+    const std::string& path = impl_->path;
+    const H5File& file = impl_->file;
+    const std::string& group = impl_->groups.at(i);
+    Scan scan;
+    scan.name = file.read_attr_string(group, "name");
+    scan.source = file.read_attr_string(group, "source");
+    const std::string units = file.read_attr_string(group, "units");
+    if (units != "m")
+        throw std::runtime_error(path + ": /" + group + ": expected units 'm', found '" + units +
+                                 "'");
+    scan.alpha_h_rad = file.read_attr_double(group, "alpha_h_rad");
+    scan.alpha_v_rad = file.read_attr_double(group, "alpha_v_rad");
+    // Optional: a file written by another tool says nothing about it, yet α is in the file.
+    scan.alpha_source = file.has_attr(group, "alpha_source")
+                            ? file.read_attr_string(group, "alpha_source")
+                            : std::string("file");
+    scan.raw_points = file.read_attr_uint64(group, "raw_points");
+    scan.dropped.non_finite = file.read_attr_uint64(group, "dropped_non_finite");
+    scan.dropped.zero_range = file.read_attr_uint64(group, "dropped_zero_range");
+    scan.dropped.out_of_range = file.read_attr_uint64(group, "dropped_out_of_range");
+    scan.dropped.duplicates = file.read_attr_uint64(group, "dropped_duplicates");
+
+    const auto points = file.read_2d<float>(group + "/points", kAnyExtent, 3);
+    scan.points.resize(points.rows);
+    for (std::size_t k = 0; k < points.rows; ++k)
+        scan.points[k] =
+            Point3f(points.values[3 * k], points.values[3 * k + 1], points.values[3 * k + 2]);
+
+    const auto pose = file.read_2d<double>(group + "/T_world_sensor", 4, 4);
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = pose.values[static_cast<std::size_t>(4 * r + c)];
+    if (!m.allFinite() || m.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+        throw std::runtime_error(path + ": /" + group +
+                                 "/T_world_sensor: expected a finite rigid transform with last "
+                                 "row 0 0 0 1");
+    scan.T_world_sensor.matrix() = m;  // all 16 values: the round trip is bit-exact
+    return scan;
+}
+
 Dataset read_dataset_h5(const std::string& path) {
-    const H5File file = H5File::open_read(path);
-    check_format(file, kFormatName, kFormatVersion);
+    const H5DatasetReader reader(path);
     Dataset data;
-    data.name = file.read_attr_string("/", "name");
-    for (const std::string& child : file.list("scans")) {
-        const std::string group = "scans/" + child;
-        Scan scan;
-        scan.name = file.read_attr_string(group, "name");
-        scan.source = file.read_attr_string(group, "source");
-        const std::string units = file.read_attr_string(group, "units");
-        if (units != "m")
-            throw std::runtime_error(path + ": /" + group + ": expected units 'm', found '" +
-                                     units + "'");
-        scan.alpha_h_rad = file.read_attr_double(group, "alpha_h_rad");
-        scan.alpha_v_rad = file.read_attr_double(group, "alpha_v_rad");
-        // Optional: a file written by another tool says nothing about it, yet α is in the file.
-        scan.alpha_source = file.has_attr(group, "alpha_source")
-                                ? file.read_attr_string(group, "alpha_source")
-                                : std::string("file");
-        scan.raw_points = file.read_attr_uint64(group, "raw_points");
-        scan.dropped.non_finite = file.read_attr_uint64(group, "dropped_non_finite");
-        scan.dropped.zero_range = file.read_attr_uint64(group, "dropped_zero_range");
-        scan.dropped.out_of_range = file.read_attr_uint64(group, "dropped_out_of_range");
-        scan.dropped.duplicates = file.read_attr_uint64(group, "dropped_duplicates");
-
-        const auto points = file.read_2d<float>(group + "/points", kAnyExtent, 3);
-        scan.points.resize(points.rows);
-        for (std::size_t i = 0; i < points.rows; ++i)
-            scan.points[i] =
-                Point3f(points.values[3 * i], points.values[3 * i + 1], points.values[3 * i + 2]);
-
-        const auto pose = file.read_2d<double>(group + "/T_world_sensor", 4, 4);
-        Eigen::Matrix4d m;
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) m(r, c) = pose.values[static_cast<std::size_t>(4 * r + c)];
-        if (!m.allFinite() || m.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
-            throw std::runtime_error(path + ": /" + group +
-                                     "/T_world_sensor: expected a finite rigid transform with last "
-                                     "row 0 0 0 1");
-        scan.T_world_sensor.matrix() = m;  // all 16 values: the round trip is bit-exact
-        data.scans.push_back(std::move(scan));
-    }
+    data.name = reader.name();
+    for (std::size_t i = 0; i < reader.size(); ++i) data.scans.push_back(reader.read(i));
     spdlog::debug("read {} ({} scans, {} points)", path, data.scans.size(), data.total_points());
     return data;
 }

@@ -76,129 +76,161 @@ codec::DecodedAlphabet file_alphabet(const io::R3dFile& file,
     return codec::decode_alphabet(file.alphabet.bytes, file.alphabet.words);
 }
 
+struct CompactEncoder::State {
+    CodecConfig config;
+    CompactResult out;
+    codec::DecodedAlphabet alphabet;  // as the decoder sees it
+    DecodedIndex earlier;             // decoded points of the scans coded so far
+};
+
+CompactEncoder::CompactEncoder(const CodecConfig& config,
+                               std::string writer,
+                               std::string config_yaml)
+    : state_(std::make_unique<State>()) {
+    state_->config = config;
+    io::R3dFile& f = state_->out.file;
+    f.writer = std::move(writer);
+    f.config_yaml = std::move(config_yaml);
+    f.quantization = config.quantization;
+    f.alphabet.hash = io::content_hash(f.alphabet.bytes);
+}
+
+CompactEncoder::~CompactEncoder() = default;
+
+void CompactEncoder::set_alphabet(const Alphabet& alphabet, double epsilon_m) {
+    State& st = *state_;
+    if (!st.out.file.scans.empty())
+        throw std::logic_error("CompactEncoder: the alphabet goes before the scans");
+    if (alphabet.words.empty()) return;
+    const double step = st.config.quantization.word_step_m > 0.0
+                            ? st.config.quantization.word_step_m
+                            : 0.5 * epsilon_m;
+    const codec::CodedAlphabet coded = codec::encode_alphabet(alphabet, step, epsilon_m);
+    st.out.file.alphabet.words = coded.words;
+    st.out.file.alphabet.bytes = coded.bytes;
+    st.out.file.alphabet.hash = io::content_hash(coded.bytes);
+    st.alphabet = codec::decode_alphabet(coded.bytes, coded.words);
+}
+
+const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
+                                                  std::span<const double> sigma,
+                                                  double alpha_rad,
+                                                  double lambda,
+                                                  std::span<const Instance> instances) {
+    State& st = *state_;
+    io::R3dFile& f = st.out.file;
+    if (sigma.size() != scan.points.size())
+        throw std::invalid_argument("CompactEncoder::add_scan: one σ per point expected");
+    f.scans.push_back(scan_info(scan, alpha_rad, lambda));
+    const codec::ScanFrame frame = frame_of(f.scans.back());
+    CompactScanReport& rep = st.out.scans.emplace_back();
+    rep.name = scan.name;
+    rep.points = scan.points.size();
+
+    // 1. The scan's instances, and their R̂ exactly as the decoder will see it.
+    io::R3dInstances& fi = f.instances.emplace_back();
+    DecodedIndex own;
+    PointCloud placed;
+    if (!instances.empty()) {
+        if (st.alphabet.words.empty())
+            throw std::invalid_argument("CompactEncoder::add_scan: instances without an alphabet");
+        const auto words = static_cast<std::uint32_t>(st.alphabet.words.size());
+        fi.count = static_cast<std::uint32_t>(instances.size());
+        fi.bytes = codec::encode_instances(instances, words, st.alphabet.delta_m, frame,
+                                           st.config.quantization);
+        const std::vector<std::vector<codec::DecodedInstance>> decoded{codec::decode_instances(
+            fi.bytes, fi.count, words, st.alphabet.delta_m, frame, st.config.quantization)};
+        placed = codec::place_instances(st.alphabet, decoded, nullptr);
+        own.add(placed);
+        rep.instances = fi.count;
+        rep.instance_bytes = fi.bytes.size();
+    }
+
+    // 2. The points nothing decoded explains yet, coded directly. 1 = within σ_i of one of the
+    // scan's instance points, 2 = of an earlier scan's point (and of no instance point).
+    std::vector<std::uint8_t> covered(scan.points.size(), 0);
+    if (!own.empty() || !st.earlier.empty()) {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, covered.size(), 1024),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                  covered[i] =
+                                      own.within(scan.points[i], sigma[i])
+                                          ? 1
+                                          : (st.earlier.within(scan.points[i], sigma[i]) ? 2 : 0);
+                          });
+    }
+    rep.covered_by_instances =
+        static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
+    rep.covered_by_earlier =
+        static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
+    f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
+                                                alpha_rad, st.config.residual, &rep.residual));
+    rep.residual_bytes = f.residual.back().bytes();
+    if (st.config.cross_scan) {
+        PointCloud decoded = codec::decode_residual(f.residual.back(), scan.T_world_sensor);
+        decoded.insert(decoded.end(), placed.begin(), placed.end());
+        st.earlier.add(decoded);
+    }
+    return rep;
+}
+
+CompactResult CompactEncoder::finish() {
+    CompactResult out = std::move(state_->out);
+    out.bytes = io::serialize_r3d(out.file, &out.sections);
+    return out;
+}
+
 CompactResult compress_model(const CompactInput& in, const CodecConfig& config) {
     const Dataset& data = *in.data;
     if (in.sigmas.size() != data.total_points() || in.sigma_alpha.size() != data.scans.size())
         throw std::invalid_argument("compress_model: σ per point and α per scan expected");
-    CompactResult out;
-    io::R3dFile& f = out.file;
-    f.writer = in.writer;
-    f.config_yaml = in.config_yaml;
-    f.quantization = config.quantization;
-    f.alphabet.hash = io::content_hash(f.alphabet.bytes);
-    for (std::size_t s = 0; s < data.scans.size(); ++s)
-        f.scans.push_back(scan_info(data.scans[s], in.sigma_alpha[s], in.lambda));
-
-    // 1. Alphabet and instances, then their decoded R̂ exactly as the decoder will see it.
+    CompactEncoder encoder(config, in.writer, in.config_yaml);
     const bool words = in.alphabet != nullptr && !in.alphabet->words.empty() &&
                        in.model != nullptr && !in.model->instances.empty();
-    codec::DecodedAlphabet alphabet;
-    std::vector<std::vector<codec::DecodedInstance>> decoded(data.scans.size());
-    f.instances.resize(data.scans.size());
-    out.scans.resize(data.scans.size());
+    std::vector<std::vector<Instance>> per_scan(data.scans.size());
     if (words) {
-        const double step = config.quantization.word_step_m > 0.0 ? config.quantization.word_step_m
-                                                                  : 0.5 * in.epsilon_m;
-        const codec::CodedAlphabet coded = codec::encode_alphabet(*in.alphabet, step, in.epsilon_m);
-        f.alphabet.words = coded.words;
-        f.alphabet.bytes = coded.bytes;
-        f.alphabet.hash = io::content_hash(coded.bytes);
-        alphabet = codec::decode_alphabet(coded.bytes, coded.words);
-        std::vector<std::vector<Instance>> per_scan(data.scans.size());
+        encoder.set_alphabet(*in.alphabet, in.epsilon_m);
         for (std::size_t j = 0; j < in.model->instances.size(); ++j)
             per_scan.at(in.instance_scan[j]).push_back(in.model->instances[j]);
-        tbb::parallel_for(std::size_t{0}, data.scans.size(), [&](std::size_t s) {
-            const auto frame = frame_of(f.scans[s]);
-            auto& fi = f.instances[s];
-            fi.count = static_cast<std::uint32_t>(per_scan[s].size());
-            fi.bytes = codec::encode_instances(per_scan[s], coded.words, alphabet.delta_m, frame,
-                                               config.quantization);
-            decoded[s] = codec::decode_instances(fi.bytes, fi.count, coded.words, alphabet.delta_m,
-                                                 frame, config.quantization);
-            out.scans[s].instances = fi.count;
-            out.scans[s].instance_bytes = fi.bytes.size();
-        });
     }
-    std::vector<std::uint32_t> instance_point_scan;
-    const PointCloud instance_points =
-        codec::place_instances(alphabet, decoded, &instance_point_scan);
-    DecodedIndex by_instances, by_earlier_scans;
-    if (!instance_points.empty()) by_instances.add(instance_points);
-
-    // 2. Scan by scan, the points nothing decoded explains yet, coded directly.
-    f.residual.resize(data.scans.size());
     std::size_t offset = 0;
     for (std::size_t s = 0; s < data.scans.size(); ++s) {
         const Scan& scan = data.scans[s];
-        const std::span<const double> sigma = in.sigmas.subspan(offset, scan.points.size());
+        encoder.add_scan(scan, in.sigmas.subspan(offset, scan.points.size()), in.sigma_alpha[s],
+                         in.lambda, per_scan[s]);
         offset += scan.points.size();
-        std::vector<std::uint8_t> covered(scan.points.size(), 0);
-        CompactScanReport& rep = out.scans[s];
-        rep.name = scan.name;
-        rep.points = scan.points.size();
-        // 1 = within σ_i of an instance point, 2 = of an earlier scan's point (and no instance's).
-        if (!by_instances.empty() || !by_earlier_scans.empty()) {
-            tbb::parallel_for(
-                tbb::blocked_range<std::size_t>(0, covered.size(), 1024),
-                [&](const tbb::blocked_range<std::size_t>& r) {
-                    for (std::size_t i = r.begin(); i != r.end(); ++i)
-                        covered[i] =
-                            by_instances.within(scan.points[i], sigma[i])
-                                ? 1
-                                : (by_earlier_scans.within(scan.points[i], sigma[i]) ? 2 : 0);
-                });
-        }
-        rep.covered_by_instances =
-            static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
-        rep.covered_by_earlier =
-            static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
-        f.residual[s] =
-            codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
-                                   f.scans[s].alpha_rad, config.residual, &rep.residual);
-        rep.residual_bytes = f.residual[s].bytes();
-        if (config.cross_scan && s + 1 < data.scans.size())
-            by_earlier_scans.add(codec::decode_residual(f.residual[s], scan.T_world_sensor));
     }
-    out.bytes = io::serialize_r3d(f, &out.sections);
-    return out;
+    return encoder.finish();
 }
 
 Dataset decompress(const io::R3dFile& file, const codec::DecodedAlphabet* linked) {
     const codec::DecodedAlphabet alphabet = file_alphabet(file, linked);
     const std::size_t n_scans = file.scans.size();
-    std::vector<std::vector<codec::DecodedInstance>> instances(n_scans);
-    std::vector<PointCloud> residual(n_scans);
+    Dataset out;
+    out.scans.resize(n_scans);
+    // Scans decode independently (each its instances, placed and thinned by themselves, then its
+    // residual): in parallel, each into its own slot.
     tbb::parallel_for(std::size_t{0}, n_scans, [&](std::size_t s) {
-        const auto frame = frame_of(file.scans[s]);
+        const io::R3dScan& info = file.scans[s];
+        Scan& scan = out.scans[s];
+        scan.name = info.name;
+        scan.T_world_sensor = info.T_world_sensor;
+        scan.alpha_h_rad = scan.alpha_v_rad = info.alpha_rad;
+        scan.alpha_source = "file";
         const auto& fi = file.instances[s];
         if (fi.count > 0) {
             if (alphabet.words.empty())
-                throw std::runtime_error("scan " + file.scans[s].name +
+                throw std::runtime_error("scan " + info.name +
                                          " has instances but the file has no words");
-            instances[s] = codec::decode_instances(
+            const std::vector<std::vector<codec::DecodedInstance>> decoded{codec::decode_instances(
                 fi.bytes, fi.count, static_cast<std::uint32_t>(alphabet.words.size()),
-                alphabet.delta_m, frame, file.quantization);
+                alphabet.delta_m, frame_of(info), file.quantization)};
+            scan.points = codec::place_instances(alphabet, decoded, nullptr);
         }
-        residual[s] = codec::decode_residual(file.residual[s], file.scans[s].T_world_sensor);
+        const PointCloud residual = codec::decode_residual(file.residual[s], info.T_world_sensor);
+        scan.points.insert(scan.points.end(), residual.begin(), residual.end());
+        scan.raw_points = scan.points.size();
     });
-    std::vector<std::uint32_t> scan_of;
-    const PointCloud placed = codec::place_instances(alphabet, instances, &scan_of);
-    Dataset out;
-    out.scans.resize(n_scans);
-    for (std::size_t s = 0; s < n_scans; ++s) {
-        Scan& scan = out.scans[s];
-        scan.name = file.scans[s].name;
-        scan.T_world_sensor = file.scans[s].T_world_sensor;
-        scan.alpha_h_rad = scan.alpha_v_rad = file.scans[s].alpha_rad;
-        scan.alpha_source = "file";
-    }
-    for (std::size_t i = 0; i < placed.size(); ++i)
-        out.scans[scan_of[i]].points.push_back(placed[i]);
-    for (std::size_t s = 0; s < n_scans; ++s) {
-        auto& pts = out.scans[s].points;
-        pts.insert(pts.end(), residual[s].begin(), residual[s].end());
-        out.scans[s].raw_points = pts.size();
-    }
     return out;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -54,7 +55,33 @@ struct CompactResult {
     std::vector<CompactScanReport> scans;
 };
 
-/// Builds the compact file. Deterministic whatever the thread count.
+/// Builds a compact file scan by scan, so a data set streams through it: the alphabet once,
+/// then per scan (in data-set order) its instances and the points nothing decoded so far
+/// explains within σ_i — neither the scan's own instance points nor, with codec.cross_scan,
+/// any point of an earlier scan — coded directly. Holds one scan's work plus the decoded
+/// points kept for the cross-scan test (12 bytes and a kd-tree entry a decoded point).
+/// Deterministic whatever the thread count.
+class CompactEncoder {
+public:
+    CompactEncoder(const CodecConfig& config, std::string writer, std::string config_yaml);
+    ~CompactEncoder();
+    /// Codes the alphabet's word points (before any scan); ε is R̂'s voxel size.
+    void set_alphabet(const Alphabet& alphabet, double epsilon_m);
+    /// Codes one scan: σ_i of its points, the α σ uses, λ, and its instances (may be empty).
+    const CompactScanReport& add_scan(const Scan& scan,
+                                      std::span<const double> sigmas,
+                                      double alpha_rad,
+                                      double lambda,
+                                      std::span<const Instance> instances);
+    /// The file (serialised); the encoder is spent afterwards.
+    CompactResult finish();
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+/// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);
 
 /// The decoded data set: per scan the points (instance points of the scan's instances, then

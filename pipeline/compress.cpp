@@ -3,10 +3,12 @@
 #include "pipeline/compress.hpp"
 
 #include <spdlog/spdlog.h>
+#include <tbb/flow_graph.h>
 
 #include <algorithm>
 #include <chrono>
 
+#include "pipeline/progress.hpp"
 #include "stages/likelihood.hpp"
 
 namespace recur3d::pipeline {
@@ -22,12 +24,110 @@ std::size_t section_bytes(const CompactResult& r, const std::string& tag) {
     return 0;
 }
 
+void log_scans(const CompressOutcome& out) {
+    for (const auto& s : out.compact.scans)
+        spdlog::info(
+            "scan {}: {} points, {} instances ({} B), {} explained by instances, {} by earlier "
+            "scans, {} coded directly ({} B, steps {}·α, {}·tan(α/2)){}",
+            s.name, s.points, s.instances, s.instance_bytes, s.covered_by_instances,
+            s.covered_by_earlier, s.residual.coded_points, s.residual_bytes,
+            s.residual.angle_factor, s.residual.range_factor,
+            s.residual.target_met ? "" : " — inlier target NOT met");
+}
+
+void count_inliers(CompressOutcome& out) {
+    std::size_t inliers = 0;
+    out.points = 0;
+    for (const auto& s : out.compact.scans) {
+        inliers += s.residual.inliers;
+        out.points += s.points;
+    }
+    out.scans = out.compact.scans.size();
+    out.inliers_estimate =
+        out.points > 0 ? static_cast<double>(inliers) / static_cast<double>(out.points) : 0.0;
+}
+
 }  // namespace
+
+CompressOutcome compress_streaming(const io::ScanSource& source,
+                                   const PipelineConfig& config,
+                                   const CompressRequest& request) {
+    namespace flow = tbb::flow;
+    struct ScanMsg {
+        std::size_t index = 0;
+        std::shared_ptr<Scan> scan;  // bulky payloads travel as shared_ptr
+        std::shared_ptr<std::vector<double>> sigmas;
+        double alpha = 0.0;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    CompactEncoder encoder(config.codec, std::string("recur3d ") + RECUR3D_VERSION_STRING,
+                           compact_config_text(config));
+    const std::size_t n_scans = source.size();
+    if (n_scans == 0) throw std::runtime_error(source.name() + ": the data set has no scans");
+    Progress progress("compress", n_scans, request.show_progress);
+    std::size_t next = 0, done = 0, points = 0, residual_bytes = 0;
+
+    flow::graph g;
+    flow::input_node<ScanMsg> read(g, [&](tbb::flow_control& fc) -> ScanMsg {
+        if (next == n_scans) {
+            fc.stop();
+            return {};
+        }
+        ScanMsg m;
+        m.index = next;
+        m.scan = std::make_shared<Scan>(source.read(next++));
+        return m;
+    });
+    // Scans in flight at once (run.scans_in_flight) bound the memory.
+    flow::limiter_node<ScanMsg> limiter(g, config.run.scans_in_flight);
+    flow::function_node<ScanMsg, ScanMsg> prepare(g, flow::unlimited, [&](ScanMsg m) {
+        m.sigmas = std::make_shared<std::vector<double>>();
+        m.sigmas->reserve(m.scan->points.size());
+        append_scan_sigmas(*m.scan, m.index, config.likelihood, *m.sigmas);
+        m.alpha = sigma_alpha_rad(*m.scan, config.likelihood);
+        return m;
+    });
+    flow::sequencer_node<ScanMsg> in_order(g, [](const ScanMsg& m) { return m.index; });
+    // The encoder is sequential across scans (a scan's points are tested against the decoded
+    // points of the scans before it); its steps run parallel loops inside.
+    flow::function_node<ScanMsg, flow::continue_msg> encode(g, flow::serial, [&](const ScanMsg& m) {
+        const CompactScanReport& r =
+            encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
+        points += r.points;
+        residual_bytes += r.residual_bytes;
+        progress.update(++done,
+                        fmt::format("{} points, {:.2f} bits a point", points,
+                                    8.0 * static_cast<double>(residual_bytes) /
+                                        static_cast<double>(std::max<std::size_t>(points, 1))));
+        return flow::continue_msg{};  // frees a limiter slot; the scan is released here
+    });
+    flow::make_edge(read, limiter);
+    flow::make_edge(limiter, prepare);
+    flow::make_edge(prepare, in_order);
+    flow::make_edge(in_order, encode);
+    flow::make_edge(encode, limiter.decrementer());
+    read.activate();
+    g.wait_for_all();  // rethrows an exception that escaped a node body
+    progress.finish();
+
+    CompressOutcome out;
+    out.compact = encoder.finish();
+    out.codec_s = seconds_since(t0);
+    out.direct_bytes = out.compact.bytes.size();
+    count_inliers(out);
+    out.bits_per_point_direct =
+        out.points > 0 ? 8.0 * static_cast<double>(section_bytes(out.compact, "RESI")) /
+                             static_cast<double>(out.points)
+                       : 0.0;
+    log_scans(out);
+    return out;
+}
 
 std::string compact_config_text(const PipelineConfig& config) {
     const auto defaults = flatten(PipelineConfig{});
     std::string text;
     for (const auto& [key, value] : flatten(config)) {
+        if (key.starts_with("run.")) continue;  // how the run was scheduled, not what it made
         const auto it = std::find_if(defaults.begin(), defaults.end(),
                                      [&](const auto& d) { return d.first == key; });
         if (it == defaults.end() || it->second != value) text += key + ": " + value + "\n";
@@ -111,17 +211,8 @@ CompressOutcome compress_dataset(const Dataset& data,
             out.compact = std::move(direct);
         }
     }
-    std::size_t inliers = 0;
-    for (const auto& s : out.compact.scans) inliers += s.residual.inliers;
-    out.inliers_estimate = n > 0 ? static_cast<double>(inliers) / static_cast<double>(n) : 0.0;
-    for (const auto& s : out.compact.scans)
-        spdlog::info(
-            "scan {}: {} points, {} instances ({} B), {} explained by instances, {} by earlier "
-            "scans, {} coded directly ({} B, steps {}·α, {}·tan(α/2)){}",
-            s.name, s.points, s.instances, s.instance_bytes, s.covered_by_instances,
-            s.covered_by_earlier, s.residual.coded_points, s.residual_bytes,
-            s.residual.angle_factor, s.residual.range_factor,
-            s.residual.target_met ? "" : " — inlier target NOT met");
+    count_inliers(out);
+    log_scans(out);
     return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "io/dataset_reader.hpp"
 #include "pipeline/compact.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/experiment.hpp"
@@ -34,6 +35,8 @@ struct CompressOutcome {
     bool words_dropped = false;          ///< the model's file was not smaller: coded directly
     double learn_s = 0.0;                ///< features, learning and reduction
     double codec_s = 0.0;                ///< quantisation, coding, rate control
+    std::size_t points = 0;              ///< data points coded (after the input's cleaning)
+    std::size_t scans = 0;               ///< scans coded
 };
 
 /// Runs the model stage as configured and builds the compact file.
@@ -41,8 +44,19 @@ CompressOutcome compress_dataset(const Dataset& data,
                                  const PipelineConfig& config,
                                  const CompressRequest& request);
 
+/// compress of a data set streamed scan by scan from `source`, every point coded directly
+/// (codec.words = none, no --alphabet): a flow graph reads a scan (serially: the source is not
+/// thread-safe), computes its σ_i (in parallel with other scans), and hands the scans in
+/// data-set order to the compact encoder; at most run.scans_in_flight scans are in memory at
+/// once. Memory: those scans, plus the decoded points the cross-scan test keeps, plus the coded
+/// bytes. The same file as compress_dataset on the whole data set, bit for bit.
+CompressOutcome compress_streaming(const io::ScanSource& source,
+                                   const PipelineConfig& config,
+                                   const CompressRequest& request);
+
 /// The config text a compact file stores: the keys that differ from the defaults of this
-/// version, as flat `section.key: value` lines (the decoder needs none of them).
+/// version, as flat `section.key: value` lines (the decoder needs none of them); the `run`
+/// section (threads' scheduling, checkpoints) is left out: it does not change the file.
 std::string compact_config_text(const PipelineConfig& config);
 
 }  // namespace recur3d::pipeline

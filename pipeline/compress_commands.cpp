@@ -73,8 +73,6 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     }
     check_output_path(o.out);
     const auto t0 = std::chrono::steady_clock::now();
-    const Dataset data = io::read_dataset(o.input, config.input);
-    spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(), data.total_points());
     CompressRequest request;
     request.input_path = o.input;
     request.alphabet_path = o.alphabet;
@@ -82,7 +80,21 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     request.resume = o.resume ? ResumePolicy::kRequire : ResumePolicy::kRefuse;
     request.show_progress = !global.quiet;
     request.serial = o.serial;
-    const CompressOutcome outcome = compress_dataset(data, config, request);
+    // Without words every scan is coded on its own (against the decoded earlier ones): the data
+    // set streams through, a few scans in memory. Learning needs the data set (or its sample).
+    const bool words = !o.alphabet.empty() || config.codec.words == codec::WordMode::kLearn;
+    CompressOutcome outcome;
+    if (!words) {
+        const io::ScanSource source(o.input, config.input);
+        spdlog::info("compress {}: {} scans, streamed ({} in flight)", o.input, source.size(),
+                     config.run.scans_in_flight);
+        outcome = compress_streaming(source, config, request);
+    } else {
+        const Dataset data = io::read_dataset(o.input, config.input);
+        spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(),
+                     data.total_points());
+        outcome = compress_dataset(data, config, request);
+    }
     std::uint64_t alphabet_file_bytes = 0;
     io::R3dFile file = outcome.compact.file;
     std::vector<std::uint8_t> bytes = outcome.compact.bytes;
@@ -97,7 +109,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     }
     const std::uint64_t written = io::write_r3d(o.out, file);
     const double total_s = seconds_since(t0);
-    const std::size_t n = data.total_points();
+    const std::size_t n = outcome.points;
     const double rate = static_cast<double>(written) / (12.0 * static_cast<double>(n));
     spdlog::info(
         "wrote {}: {} bytes for {} points ({:.2f} % of 12 B a point, {:.2f} bits a point) in "

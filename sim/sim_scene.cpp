@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 namespace recur3d {
 namespace {
@@ -594,6 +596,66 @@ Scene make_corridor(const CorridorSpec& spec) {
         scene.add(make_box(Eigen::Vector3d(x, -0.15, H - 0.06), Eigen::Vector3d(x + 1.2, 0.15, H)));
     }
     return scene;
+}
+
+Scene translated(const Scene& scene, const Eigen::Vector3d& offset) {
+    Scene out;
+    out.primitives.reserve(scene.primitives.size());
+    const Eigen::Translation3d move(offset);
+    for (const Primitive& p : scene.primitives) {
+        out.primitives.push_back(std::visit(
+            [&](auto q) -> Primitive {
+                using T = decltype(q);
+                if constexpr (std::is_same_v<T, Plane>) {
+                    q.offset_m += q.normal.dot(offset);
+                } else if constexpr (std::is_same_v<T, Quad> || std::is_same_v<T, Sphere>) {
+                    q.center += offset;
+                } else if constexpr (std::is_same_v<T, Box>) {
+                    q.T_world_box = move * q.T_world_box;
+                } else {
+                    q.T_world_cylinder = move * q.T_world_cylinder;
+                }
+                return q;
+            },
+            p));
+    }
+    return out;
+}
+
+void add_office(
+    Scene& scene, double x0, double y0, double x1, double y1, double floor_z, double height_m) {
+    const double w = x1 - x0;
+    const double d = y1 - y0;
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+    scene.add(make_quad({x0, y0, floor_z}, {w, 0.0, 0.0}, {0.0, d, 0.0}));             // floor
+    scene.add(make_quad({x0, y0, floor_z + height_m}, {w, 0.0, 0.0}, {0.0, d, 0.0}));  // ceiling
+    scene.add(make_quad({x0, y1, floor_z}, {w, 0.0, 0.0}, height_m * z));              // back wall
+    scene.add(make_quad({x0, y0, floor_z}, {0.0, d, 0.0}, height_m * z));              // side walls
+    scene.add(make_quad({x1, y0, floor_z}, {0.0, d, 0.0}, height_m * z));
+    // The door wall (y = y0, facing +y into the room) with one framed door near its left end.
+    const Eigen::Vector3d origin(x0, y0, floor_z);
+    const Eigen::Vector3d along = Eigen::Vector3d::UnitX();
+    const Opening door{0.6, 1.5, 0.0, 2.05};
+    add_wall_with_openings(scene, origin, along, Eigen::Vector3d::UnitY(), w, height_m, {door},
+                           0.12);
+    add_door_frame(scene, origin, along, Eigen::Vector3d::UnitY(), door, 0.07, 0.025, 0.12);
+    // Desks in rows (top and four legs), a chair behind each; shelves along the back wall.
+    const double half_pi = std::numbers::pi / 2.0;
+    for (double y = y0 + 1.8; y + 1.2 < y1; y += 2.4) {
+        for (double x = x0 + 1.0; x + 1.6 < x1; x += 2.2) {
+            scene.add(make_box(Eigen::Vector3d(x, y, floor_z + 0.72),
+                               Eigen::Vector3d(x + 1.4, y + 0.7, floor_z + 0.75)));
+            for (const double lx : {x + 0.05, x + 1.3})
+                for (const double ly : {y + 0.05, y + 0.6})
+                    scene.add(make_box(Eigen::Vector3d(lx, ly, floor_z),
+                                       Eigen::Vector3d(lx + 0.05, ly + 0.05, floor_z + 0.72)));
+            add_chair(scene, {x + 0.7, y - 0.35, floor_z}, half_pi);
+        }
+    }
+    for (double x = x0 + 0.4; x + 0.9 < x1; x += 1.0) {
+        scene.add(make_box(Eigen::Vector3d(x, y1 - 0.4, floor_z),
+                           Eigen::Vector3d(x + 0.9, y1, floor_z + 1.9)));
+    }
 }
 
 }  // namespace recur3d

@@ -205,4 +205,12 @@ struct CorridorSpec {
 /// Builds the corridor (walls, floor, ceiling, doors, frames, pillars, lamps).
 Scene make_corridor(const CorridorSpec& spec);
 
+/// The scene moved by `offset` (every primitive translated; planes keep their normal).
+Scene translated(const Scene& scene, const Eigen::Vector3d& offset);
+
+/// An office: floor, ceiling and four walls around [x0,x1]×[y0,y1] from z = floor_z, height_m
+/// high, a door (recessed, framed) in the wall at y0, with desks, chairs and shelves in rows.
+void add_office(
+    Scene& scene, double x0, double y0, double x1, double y1, double floor_z, double height_m);
+
 }  // namespace recur3d

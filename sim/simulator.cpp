@@ -137,6 +137,47 @@ Dataset preset_campus_360(std::uint64_t seed, const SimulatorConfig& config) {
     return simulate_dataset(scene, sensor, poses, seed, "campus_360");
 }
 
+// A four-storey office building: per floor a 60 m corridor (doors, frames, pillars, lamps;
+// chairs placed differently on each floor) and two offices behind its north wall (desks,
+// chairs, shelves). Per floor 19 scans down the corridor and 3 in each office, floor after
+// floor, with a 360° scanner: 100 scans of about 0.1 M points.
+Dataset preset_building_100(std::uint64_t seed, const SimulatorConfig& config) {
+    constexpr int kFloors = 4;
+    constexpr double kStorey = 3.5;
+    const double half_pi = std::numbers::pi / 2.0;
+    CorridorSpec spec;
+    spec.length_m = 60.0;
+    const double wall_y = 0.5 * spec.width_m - 0.3;
+    Scene scene;
+    for (int f = 0; f < kFloors; ++f) {
+        Scene floor = make_corridor(spec);
+        for (int c = 0; c < 5; ++c) {
+            const double x = 5.0 + 11.0 * c + 2.3 * f;
+            add_chair(floor, {x, (c + f) % 2 == 0 ? wall_y : -wall_y, 0.0},
+                      (c + f) % 2 == 0 ? -half_pi : half_pi);
+        }
+        if (f == 0) add_person(floor, {25.0, 0.2, 0.0}, 0.7);
+        const double y0 = 0.5 * spec.width_m + 0.3;
+        add_office(floor, 4.0, y0, 12.0, y0 + 6.0, 0.0, spec.height_m);
+        add_office(floor, 30.0 + 4.0 * f, y0, 37.0 + 4.0 * f, y0 + 6.5, 0.0, spec.height_m);
+        scene.append(translated(floor, {0.0, 0.0, kStorey * f}));
+    }
+    const SensorModel sensor = make_sensor(SensorKind::kRotating360, config, 360.0, -40.0, 34.0);
+    std::vector<Eigen::Isometry3d> poses;
+    for (int f = 0; f < kFloors; ++f) {
+        const double z = kStorey * f + 1.1;
+        for (int k = 0; k < 19; ++k)
+            poses.push_back(sensor_pose(2.0 + 3.0 * k, -0.15 + 0.25 * std::sin(0.7 * k + f), z,
+                                        0.1 * std::sin(0.4 * k + f)));
+        const double y0 = 0.5 * spec.width_m + 0.3;
+        for (const double ox : {4.0, 30.0 + 4.0 * f})
+            for (int k = 0; k < 3; ++k)
+                poses.push_back(
+                    sensor_pose(ox + 1.5 + 2.5 * k, y0 + 1.2 + 1.6 * (k % 2), z, 0.3 * k - 0.3));
+    }
+    return simulate_dataset(scene, sensor, poses, seed, "building_100");
+}
+
 }  // namespace
 
 void SimulatorConfig::validate() const {
@@ -283,7 +324,8 @@ Dataset simulate_dataset(const Scene& scene,
 }
 
 std::vector<std::string> simulator_presets() {
-    return {"corridor_person", "corridor_person_2", "corridor_31", "campus_360", "tiny",
+    return {"corridor_person", "corridor_person_2", "corridor_31",
+            "campus_360",      "building_100",      "tiny",
             "tiny_multi"};
 }
 
@@ -295,6 +337,7 @@ Dataset simulate_preset(const std::string& name,
     if (name == "corridor_person_2") return preset_corridor_person_2(seed, config);
     if (name == "corridor_31") return preset_corridor_31(seed, config);
     if (name == "campus_360") return preset_campus_360(seed, config);
+    if (name == "building_100") return preset_building_100(seed, config);
     if (name == "tiny") return preset_tiny(seed, config);
     if (name == "tiny_multi") return preset_tiny_multi(seed, config);
     std::string valid;

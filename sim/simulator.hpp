@@ -102,7 +102,7 @@ Dataset simulate_dataset(const Scene& scene,
                          const std::string& name);
 
 /// Names of the built-in presets: corridor_person, corridor_person_2, corridor_31, campus_360,
-/// tiny, tiny_multi.
+/// building_100 (100 scans, about 10 M points), tiny, tiny_multi.
 std::vector<std::string> simulator_presets();
 
 /// Simulates a preset; throws std::invalid_argument listing the valid names if `name` is none.

@@ -60,27 +60,32 @@ double sigma_alpha_rad(const Scan& scan, const LikelihoodConfig& config) {
     return std::max(h, v);
 }
 
+void append_scan_sigmas(const Scan& scan,
+                        std::size_t index,
+                        const LikelihoodConfig& config,
+                        std::vector<double>& sigmas) {
+    const double alpha = sigma_alpha_rad(scan, config);
+    if (!(alpha > 0.0) && !scan.points.empty())
+        throw std::invalid_argument("scan " + std::to_string(index) + " (" + scan.name +
+                                    ") has unknown angular resolution (alpha = 0)");
+    const double factor = config.lambda * std::tan(0.5 * alpha);  // Eq. (13)
+    const Eigen::Vector3d origin = sensor_origin(scan);
+    for (std::size_t i = 0; i < scan.points.size(); ++i) {
+        const double range = (scan.points[i].cast<double>() - origin).norm();
+        const double sigma = factor * range;
+        if (!(sigma > 0.0 && std::isfinite(sigma)))
+            throw std::invalid_argument("scan " + std::to_string(index) + " (" + scan.name +
+                                        ") point " + std::to_string(i) +
+                                        ": sigma is not positive (zero range?)");
+        sigmas.push_back(sigma);
+    }
+}
+
 std::vector<double> compute_sigmas(const Dataset& data, const LikelihoodConfig& config) {
     std::vector<double> sigmas;
     sigmas.reserve(data.total_points());
-    for (std::size_t s = 0; s < data.scans.size(); ++s) {
-        const Scan& scan = data.scans[s];
-        const double alpha = sigma_alpha_rad(scan, config);
-        if (!(alpha > 0.0) && !scan.points.empty())
-            throw std::invalid_argument("scan " + std::to_string(s) + " (" + scan.name +
-                                        ") has unknown angular resolution (alpha = 0)");
-        const double factor = config.lambda * std::tan(0.5 * alpha);  // Eq. (13)
-        const Eigen::Vector3d origin = sensor_origin(scan);
-        for (std::size_t i = 0; i < scan.points.size(); ++i) {
-            const double range = (scan.points[i].cast<double>() - origin).norm();
-            const double sigma = factor * range;
-            if (!(sigma > 0.0 && std::isfinite(sigma)))
-                throw std::invalid_argument("scan " + std::to_string(s) + " (" + scan.name +
-                                            ") point " + std::to_string(i) +
-                                            ": sigma is not positive (zero range?)");
-            sigmas.push_back(sigma);
-        }
-    }
+    for (std::size_t s = 0; s < data.scans.size(); ++s)
+        append_scan_sigmas(data.scans[s], s, config, sigmas);
     return sigmas;
 }
 

@@ -69,6 +69,12 @@ double sigma_alpha_rad(const Scan& scan, const LikelihoodConfig& config);
 /// unknown (0) or a σ_i is not positive and finite.
 std::vector<double> compute_sigmas(const Dataset& data, const LikelihoodConfig& config);
 
+/// The σ_i of one scan (scan `index` of its data set, for messages) appended to `sigmas`.
+void append_scan_sigmas(const Scan& scan,
+                        std::size_t index,
+                        const LikelihoodConfig& config,
+                        std::vector<double>& sigmas);
+
 /// Fraction bits of the fixed-point neighbour weights: each Gaussian term is stored as
 /// round(exp(−d²/2σ²)·2^40) in an int64, so sums are exact and order-free (incremental
 /// updates reproduce a full recomputation bit for bit; relative error per term < 5e-11).
