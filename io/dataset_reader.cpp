@@ -167,14 +167,18 @@ ScanSource::~ScanSource() = default;
 const std::string& ScanSource::name() const { return impl_->name; }
 
 std::size_t ScanSource::size() const {
+    std::size_t n = 0;
     switch (impl_->kind) {
         case Impl::Kind::kManifest:
-            return impl_->manifest.scans.size();
+            n = impl_->manifest.scans.size();
+            break;
         case Impl::Kind::kH5:
-            return impl_->h5->size();
+            n = impl_->h5->size();
+            break;
         default:
-            return impl_->files.size();
+            n = impl_->files.size();
     }
+    return impl_->config.max_scans > 0 ? std::min(n, impl_->config.max_scans) : n;
 }
 
 Scan ScanSource::read(std::size_t i) const {

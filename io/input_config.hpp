@@ -41,6 +41,7 @@ struct InputConfig {
     double alpha_v_deg = 0.0;  ///< elevation resolution; 0 = from the file, else estimated
     bool drop_duplicates = true;          ///< drop exact duplicate points (DESIGN.md, Metrics)
     PoseSource pose = PoseSource::kPose;  ///< 3DTK: pose (.pose files) or frames (.frames)
+    std::size_t max_scans = 0;  ///< read only the data set's first max_scans scans; 0 = all
 
     template <class V>
     void visit(V& v) {
@@ -52,6 +53,7 @@ struct InputConfig {
         v("alpha_v_deg", alpha_v_deg);
         v("drop_duplicates", drop_duplicates);
         v("pose", pose);
+        v("max_scans", max_scans);
     }
     void validate() const;
 };

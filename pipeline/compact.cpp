@@ -4,48 +4,113 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
 
-#include "stages/knn.hpp"
-
 namespace recur3d::pipeline {
 namespace {
 
-// Decoded points so far, for "is data point i within σ_i of something decoded?". A kd-tree over
-// most of them, rebuilt when the points added since outgrow half of it, and one over the rest:
-// amortised O(N log N) builds whatever the number of scans.
-class DecodedIndex {
+// "Is some point within r of q?" over a fixed set of points: a kd-tree laid out implicitly in
+// the reordered points (the median of [b, e) at (b + e) / 2, split on the widest axis), built
+// with both halves in parallel, searched near side first with an early exit. The answer is
+// exact: a subtree is skipped only if the distance along the split axis alone exceeds r, and
+// that part of the squared distance never exceeds the whole (round-to-nearest is monotonic).
+class WithinIndex {
 public:
-    void add(const PointCloud& points) {
-        recent_points_.insert(recent_points_.end(), points.begin(), points.end());
-        if (recent_points_.size() * 2 > main_points_.size()) {
-            main_points_.insert(main_points_.end(), recent_points_.begin(), recent_points_.end());
-            recent_points_.clear();
-            main_ = std::make_unique<KdTree>(main_points_);
-            recent_.reset();
-        } else {
-            recent_ = std::make_unique<KdTree>(recent_points_);
-        }
+    explicit WithinIndex(PointCloud points) : points_(std::move(points)), axis_(points_.size()) {
+        build(0, points_.size());
     }
-    bool empty() const { return main_points_.empty() && recent_points_.empty(); }
-    /// Whether some decoded point lies within radius of p.
-    bool within(const Point3f& p, double radius) const {
-        return within(main_.get(), main_points_, p, radius) ||
-               within(recent_.get(), recent_points_, p, radius);
+    bool within(const Point3f& q, double radius) const {
+        return search(0, points_.size(), q.cast<double>(), radius * radius);
+    }
+    std::size_t size() const { return points_.size(); }
+    /// The points (in the tree's order); the index is empty afterwards.
+    PointCloud release() {
+        axis_.clear();
+        return std::move(points_);
     }
 
 private:
-    // As the metric decides (stages/metrics.cpp): the nearest point, its distance in double.
-    static bool within(const KdTree* tree, const PointCloud& pts, const Point3f& p, double radius) {
-        Neighbor n;
-        if (tree == nullptr || !tree->nearest(p, n)) return false;
-        return (p.cast<double>() - pts[n.index].cast<double>()).squaredNorm() <= radius * radius;
+    static constexpr std::size_t kLeaf = 12;
+    static constexpr std::size_t kParallel = 8192;
+
+    void build(std::size_t b, std::size_t e) {
+        if (e - b <= kLeaf) return;
+        Eigen::AlignedBox3f box;
+        for (std::size_t i = b; i < e; ++i) box.extend(points_[i]);
+        Eigen::Index axis = 0;
+        box.sizes().maxCoeff(&axis);
+        const std::size_t m = b + (e - b) / 2;
+        const auto a = static_cast<int>(axis);
+        std::nth_element(points_.begin() + static_cast<std::ptrdiff_t>(b),
+                         points_.begin() + static_cast<std::ptrdiff_t>(m),
+                         points_.begin() + static_cast<std::ptrdiff_t>(e),
+                         [a](const Point3f& x, const Point3f& y) { return x[a] < y[a]; });
+        axis_[m] = static_cast<std::uint8_t>(a);
+        if (e - b >= kParallel)
+            tbb::parallel_invoke([&] { build(b, m); }, [&] { build(m + 1, e); });
+        else {
+            build(b, m);
+            build(m + 1, e);
+        }
     }
-    PointCloud main_points_, recent_points_;
-    std::unique_ptr<KdTree> main_, recent_;
+    bool search(std::size_t b, std::size_t e, const Eigen::Vector3d& q, double r2) const {
+        while (e - b > kLeaf) {
+            const std::size_t m = b + (e - b) / 2;
+            const Eigen::Vector3d p = points_[m].cast<double>();
+            if ((p - q).squaredNorm() <= r2) return true;
+            const int a = axis_[m];
+            const double d = q[a] - p[a];
+            const bool left_first = d < 0.0;
+            // The far side, only if the split plane is within r.
+            if (d * d <= r2 && (left_first ? search(m + 1, e, q, r2) : search(b, m, q, r2)))
+                return true;
+            if (left_first)
+                e = m;
+            else
+                b = m + 1;
+        }
+        for (std::size_t i = b; i < e; ++i)
+            if ((points_[i].cast<double>() - q).squaredNorm() <= r2) return true;
+        return false;
+    }
+
+    PointCloud points_;
+    std::vector<std::uint8_t> axis_;  // split axis of the node whose median is at index i
+};
+
+// Decoded points so far, for "is data point i within σ_i of something decoded?": the
+// logarithmic method (Bentley & Saxe) over WithinIndex trees. Each scan's points enter as a new
+// block; while the block before is not larger, the two merge and are indexed anew. So a point
+// is indexed O(log S) times over S scans and a query visits O(log S) trees. The answer does
+// not depend on how the points are split into blocks.
+class DecodedIndex {
+public:
+    void add(const PointCloud& points) {
+        if (points.empty()) return;
+        PointCloud merged = points;
+        while (!blocks_.empty() && blocks_.back()->size() <= merged.size()) {
+            PointCloud older = blocks_.back()->release();
+            older.insert(older.end(), merged.begin(), merged.end());
+            merged = std::move(older);
+            blocks_.pop_back();
+        }
+        blocks_.push_back(std::make_unique<WithinIndex>(std::move(merged)));
+    }
+    bool empty() const { return blocks_.empty(); }
+    /// Whether some decoded point lies within radius of p (as stages/metrics.cpp decides: the
+    /// distance in double).
+    bool within(const Point3f& p, double radius) const {
+        for (const auto& b : blocks_)
+            if (b->within(p, radius)) return true;
+        return false;
+    }
+
+private:
+    std::vector<std::unique_ptr<WithinIndex>> blocks_;  // sizes strictly decreasing
 };
 
 io::R3dScan scan_info(const Scan& s, double alpha, double lambda) {

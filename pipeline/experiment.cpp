@@ -4,6 +4,7 @@
 
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include "io/ply.hpp"
 #include "io/png.hpp"
 #include "pipeline/cli.hpp"
+#include "pipeline/estimate.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/learning_session.hpp"
 #include "pipeline/metric_columns.hpp"
@@ -218,6 +220,12 @@ ExperimentResult run_experiment(const Experiment& e,
     // Refused at once, not after minutes of learning at the first checkpoint or the end.
     if (e.files.model.has_parent_path())
         std::filesystem::create_directories(e.files.model.parent_path());
+    check_estimate(
+        estimate_learning(data.total_points(),
+                          static_cast<unsigned>(tbb::this_task_arena::max_concurrency())),
+        e.name, data_path.empty() ? e.input.source : data_path,
+        "learn on fewer scans (--set input.max_scans=N), or compress without words "
+        "(--set codec.words=none streams the data set)");
     ExperimentResult result;
     result.data_path = data_path;
     std::unique_ptr<Alphabet> alphabet;

@@ -67,6 +67,17 @@ TEST(DatasetReader, FolderInNameOrderAllFormats) {
     InputConfig c;
     c.format = InputFormat::kXyz;
     EXPECT_EQ(read_dataset(dir.string(), c).scans.size(), 1u);
+    // A source reads lazily, scan by scan, what read_dataset reads; max_scans keeps the first.
+    const ScanSource source(dir.string());
+    ASSERT_EQ(source.size(), 4u);
+    EXPECT_EQ(source.read(2).points, d.scans[2].points);
+    EXPECT_EQ(source.read(3).name, "d");
+    InputConfig first;
+    first.max_scans = 2;
+    const Dataset two = read_dataset(dir.string(), first);
+    ASSERT_EQ(two.scans.size(), 2u);
+    EXPECT_EQ(two.scans[1].name, "b");
+    EXPECT_EQ(ScanSource(dir.string(), first).size(), 2u);
     fs::remove_all(dir);
 }
 

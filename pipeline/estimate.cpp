@@ -1,0 +1,78 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+#include "pipeline/estimate.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "pipeline/progress.hpp"
+
+namespace recur3d::pipeline {
+namespace {
+
+// The costs, measured with /usr/bin/time -v on corridor_31, campus_360 and building_100
+// (scripts/bench_large.sh; docs/performance.md has the runs they come from).
+constexpr double kBaseBytes = 40.0e6;           // binary, TBB, HDF5, the output being built
+constexpr double kScanBytesPerPoint = 400.0;    // a scan in flight: points, σ, cells, rate control
+constexpr double kDecodedBytesPerPoint = 25.0;  // a data point's share of the decoded index
+constexpr double kStreamPointsPerSecond = 60.0e3;  // one thread, the serial encoder included
+constexpr double kLearnBytesPerPoint = 9.2e3;      // 15.4 GB for corridor_31's 1.67 M points
+constexpr double kLearnPointsPerSecond = 1.1e3;    // 26 min for corridor_31 on one core
+
+double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
+
+}  // namespace
+
+RunEstimate estimate_streaming(std::size_t scans,
+                               std::size_t points_per_scan,
+                               std::size_t in_flight,
+                               unsigned threads) {
+    RunEstimate e;
+    e.points = scans * points_per_scan;
+    const double window = static_cast<double>(std::min(scans, in_flight + 1));
+    e.peak_bytes = static_cast<std::uint64_t>(
+        kBaseBytes + window * static_cast<double>(points_per_scan) * kScanBytesPerPoint +
+        static_cast<double>(e.points) * kDecodedBytesPerPoint);
+    // The coder's loops use both cores; the scan-to-scan order keeps part of it serial.
+    const double speedup = 1.0 + 0.5 * (std::max(threads, 1U) - 1);
+    e.seconds = static_cast<double>(e.points) / (kStreamPointsPerSecond * speedup);
+    return e;
+}
+
+RunEstimate estimate_learning(std::size_t points, unsigned threads) {
+    RunEstimate e;
+    e.points = points;
+    e.peak_bytes =
+        static_cast<std::uint64_t>(kBaseBytes + static_cast<double>(points) * kLearnBytesPerPoint);
+    const double speedup = 1.0 + 0.5 * (std::max(threads, 1U) - 1);
+    e.seconds = static_cast<double>(points) / (kLearnPointsPerSecond * speedup);
+    return e;
+}
+
+std::uint64_t machine_memory_bytes() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES);
+    const long page = ::sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page <= 0) return 0;
+    return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
+}
+
+void check_estimate(const RunEstimate& e,
+                    const std::string& what,
+                    const std::string& input,
+                    const std::string& remedy) {
+    const std::uint64_t machine = machine_memory_bytes();
+    spdlog::info("{} {}: about {} points, estimated {} and {:.0f} MiB peak (machine: {:.0f} MiB)",
+                 what, input, e.points, Progress::format_duration(e.seconds), mib(e.peak_bytes),
+                 mib(machine));
+    if (machine > 0 && e.peak_bytes > machine)
+        throw std::runtime_error(
+            fmt::format("{} {}: about {} points need an estimated {:.0f} MiB, more than this "
+                        "machine's {:.0f} MiB; {}",
+                        what, input, e.points, mib(e.peak_bytes), mib(machine), remedy));
+}
+
+}  // namespace recur3d::pipeline
