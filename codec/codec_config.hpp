@@ -34,6 +34,10 @@ struct CodecConfig {
     /// With the bytes criterion: an instance explains a data point within this many σ_i (below 1,
     /// so the quantised instances still explain them at σ); 0.5..1.
     double coverage_sigmas = 0.9;
+    /// With words = learn: the alphabet is learned on whole scans drawn from the seed until they
+    /// hold at least this many points, then every scan is encoded with it on its own (memory
+    /// bounded by the sample and one scan); 0 = learn on the whole data set at once.
+    std::size_t learn_sample_points = 300000;
 
     template <class V>
     void visit(V& v) {
@@ -46,6 +50,7 @@ struct CodecConfig {
         v("words", words);
         v("bytes_criterion", bytes_criterion);
         v("coverage_sigmas", coverage_sigmas);
+        v("learn_sample_points", learn_sample_points);
     }
     void validate() const {
         residual.validate();

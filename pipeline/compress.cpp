@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 
 #include "pipeline/progress.hpp"
+#include "pipeline/random.hpp"
 #include "stages/likelihood.hpp"
 
 namespace recur3d::pipeline {
@@ -45,6 +47,31 @@ void count_inliers(CompressOutcome& out) {
     out.scans = out.compact.scans.size();
     out.inliers_estimate =
         out.points > 0 ? static_cast<double>(inliers) / static_cast<double>(out.points) : 0.0;
+}
+
+// Scans drawn without replacement from the seed until they hold `points` points, in data-set
+// order.
+std::vector<std::size_t> sample_scans(const Dataset& data, std::size_t points, std::uint64_t seed) {
+    std::vector<std::size_t> order(data.scans.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    SplitMix64 rng(seed ^ 0x5ca75a3b1e5ULL);
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    std::vector<std::size_t> chosen;
+    std::size_t total = 0;
+    for (const std::size_t s : order) {
+        if (total >= points) break;
+        chosen.push_back(s);
+        total += data.scans[s].points.size();
+    }
+    std::sort(chosen.begin(), chosen.end());
+    return chosen;
+}
+
+// The model file of encoding one scan with the sample's alphabet: X.model.h5 → X.model.scan.h5.
+std::filesystem::path scan_model_path(const std::string& model_path) {
+    std::filesystem::path p(model_path);
+    p.replace_extension(".scan.h5");
+    return p;
 }
 
 }  // namespace
@@ -181,33 +208,91 @@ CompressOutcome compress_dataset(const Dataset& data,
         e.show_progress = request.show_progress;
         e.metrics = false;  // the compact file is measured, not the model
         t0 = std::chrono::steady_clock::now();
-        const ExperimentResult model = run_experiment(e, data, request.input_path);
-        out.learn_s = seconds_since(t0);
-        std::vector<std::uint32_t> instance_scan;
-        for (const Instance& inst : model.file.model.instances) {
-            const auto it = std::upper_bound(model.feature_scan_begin.begin(),
-                                             model.feature_scan_begin.end(), inst.feature);
-            instance_scan.push_back(
-                static_cast<std::uint32_t>(it - model.feature_scan_begin.begin() - 1));
+        const std::size_t sample = config.codec.learn_sample_points;
+        const bool sampled =
+            request.alphabet_path.empty() && sample > 0 && data.total_points() > sample;
+        ExperimentResult model;
+        CompactResult with_words;
+        std::size_t instance_count = 0;  // instances in with_words
+        if (!sampled) {
+            model = run_experiment(e, data, request.input_path);
+            out.learn_s = seconds_since(t0);
+            std::vector<std::uint32_t> instance_scan;
+            for (const Instance& inst : model.file.model.instances) {
+                const auto it = std::upper_bound(model.feature_scan_begin.begin(),
+                                                 model.feature_scan_begin.end(), inst.feature);
+                instance_scan.push_back(
+                    static_cast<std::uint32_t>(it - model.feature_scan_begin.begin() - 1));
+            }
+            in.alphabet = &model.file.alphabet;
+            in.model = &model.file.model;
+            in.instance_scan = instance_scan;
+            in.epsilon_m = model.file.epsilon_m;
+            t0 = std::chrono::steady_clock::now();
+            with_words = compress_model(in, config.codec);
+            out.codec_s += seconds_since(t0);
+            instance_count = model.file.model.instances.size();
+        } else {
+            // The alphabet from a sample of whole scans, then each scan encoded with it alone.
+            Dataset part;
+            part.name = data.name;
+            for (const std::size_t s : sample_scans(data, sample, config.seed))
+                part.scans.push_back(data.scans[s]);
+            spdlog::info(
+                "compress: learning on {} of {} scans ({} of {} points, "
+                "codec.learn_sample_points {})",
+                part.scans.size(), data.scans.size(), part.total_points(), data.total_points(),
+                sample);
+            model = run_experiment(e, part, request.input_path);
+            out.learn_s = seconds_since(t0);
+            if (model.file.alphabet.words.empty()) {
+                // No word paid on the sample: the file is the direct one.
+                spdlog::info("compress: no word learned on the sample; every point coded directly");
+                out.compact = std::move(direct);
+                count_inliers(out);
+                log_scans(out);
+                return out;
+            }
+            CompactEncoder encoder(config.codec, in.writer, in.config_yaml);
+            encoder.set_alphabet(model.file.alphabet, model.file.epsilon_m);
+            Experiment scan_e = e;
+            scan_e.alphabet_model = request.model_path;
+            scan_e.files = ExperimentFiles{};
+            scan_e.files.model = scan_model_path(request.model_path);
+            scan_e.resume = ResumePolicy::kRefuse;
+            scan_e.show_progress = false;
+            Progress progress("encode", data.scans.size(), request.show_progress);
+            std::size_t offset = 0;
+            std::size_t instances = 0;
+            for (std::size_t s = 0; s < data.scans.size(); ++s) {
+                Dataset one;
+                one.name = data.name;
+                one.scans.push_back(data.scans[s]);
+                const ExperimentResult r = run_experiment(scan_e, one, request.input_path);
+                const Scan& scan = data.scans[s];
+                encoder.add_scan(scan, in.sigmas.subspan(offset, scan.points.size()), alpha[s],
+                                 in.lambda, r.file.model.instances);
+                offset += scan.points.size();
+                instances += r.file.model.instances.size();
+                progress.update(s + 1, fmt::format("{} instances", instances));
+            }
+            progress.finish();
+            std::filesystem::remove(scan_e.files.model);
+            with_words = encoder.finish();
+            instance_count = instances;
+            out.codec_s += seconds_since(t0) - out.learn_s;
         }
-        in.alphabet = &model.file.alphabet;
-        in.model = &model.file.model;
-        in.instance_scan = instance_scan;
-        in.epsilon_m = model.file.epsilon_m;
-        t0 = std::chrono::steady_clock::now();
-        CompactResult with_words = compress_model(in, config.codec);
-        out.codec_s += seconds_since(t0);
         spdlog::info(
             "compress: {} words, {} instances: {} bytes; every point coded directly: {} bytes",
-            model.file.alphabet.words.size(), model.file.model.instances.size(),
-            with_words.bytes.size(), direct.bytes.size());
+            model.file.alphabet.words.size(), instance_count, with_words.bytes.size(),
+            direct.bytes.size());
         // The least rate found: a learned model that does not pay for itself is not used; a given
         // alphabet (--alphabet) is, as asked.
         if (!request.alphabet_path.empty() || with_words.bytes.size() < direct.bytes.size()) {
             out.compact = std::move(with_words);
-            out.instances = model.file.model.instances.size();
+            out.instances = instance_count;
         } else {
-            out.words_dropped = !model.file.model.instances.empty();
+            out.words_dropped = instance_count > 0;
             out.compact = std::move(direct);
         }
     }
