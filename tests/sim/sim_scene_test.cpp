@@ -237,5 +237,36 @@ TEST(SimScene, ObjectsHaveTheirParts) {
     EXPECT_NEAR(RayCaster(tree).cast(ray({5, 0, 1}, {-1, 0, 0})).t, 4.8, 1e-9);
 }
 
+// A translated scene (one office, so every primitive kind a building uses, and a plane) seen
+// along translated rays hits at the same distances as the original, by brute force.
+TEST(SimScene, TranslatedSceneHitsAtTheSameDistances) {
+    Scene scene;
+    scene.add(Plane{Eigen::Vector3d(0.0, 0.6, 0.8), 0.3});
+    scene.add(Sphere{{1.0, 2.0, 0.5}, 0.4});
+    scene.add(make_cylinder({-1.0, 0.0, 0.0}, {-1.0, 0.0, 2.0}, 0.3));
+    add_office(scene, 0.0, 0.0, 6.0, 5.0, 0.0, 2.7);
+    const Eigen::Vector3d offset(3.5, -2.0, 7.0);
+    const Scene moved = translated(scene, offset);
+    ASSERT_EQ(moved.primitives.size(), scene.primitives.size());
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::size_t hits = 0;
+    for (int k = 0; k < 300; ++k) {
+        Ray ray;
+        ray.origin = Eigen::Vector3d(3.0 + u(rng), 2.5 + u(rng), 1.2 + 0.5 * u(rng));
+        ray.direction = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+        Ray ray_moved = ray;
+        ray_moved.origin += offset;
+        const RayHit a = cast_brute_force(scene, ray);
+        const RayHit b = cast_brute_force(moved, ray_moved);
+        ASSERT_EQ(a.hit(), b.hit());
+        if (!a.hit()) continue;
+        ++hits;
+        EXPECT_NEAR(a.t, b.t, 1e-9);
+        EXPECT_EQ(a.primitive, b.primitive);
+    }
+    EXPECT_EQ(hits, 300U);  // inside a closed office every ray hits something
+}
+
 }  // namespace
 }  // namespace recur3d

@@ -223,7 +223,7 @@ TEST(Simulator, UnknownPresetListsValidNames) {
     } catch (const std::invalid_argument& e) {
         EXPECT_STREQ(e.what(),
                      "unknown simulator preset 'nope'; valid presets: corridor_person, "
-                     "corridor_person_2, corridor_31, campus_360, tiny, tiny_multi");
+                     "corridor_person_2, corridor_31, campus_360, building_100, tiny, tiny_multi");
     }
 }
 
