@@ -3,10 +3,14 @@
 #include "pipeline/compress.hpp"
 
 #include <spdlog/spdlog.h>
+#include <tbb/flow_graph.h>
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 
+#include "pipeline/progress.hpp"
+#include "pipeline/random.hpp"
 #include "stages/likelihood.hpp"
 
 namespace recur3d::pipeline {
@@ -22,12 +26,135 @@ std::size_t section_bytes(const CompactResult& r, const std::string& tag) {
     return 0;
 }
 
+void log_scans(const CompressOutcome& out) {
+    for (const auto& s : out.compact.scans)
+        spdlog::info(
+            "scan {}: {} points, {} instances ({} B), {} explained by instances, {} by earlier "
+            "scans, {} coded directly ({} B, steps {}·α, {}·tan(α/2)){}",
+            s.name, s.points, s.instances, s.instance_bytes, s.covered_by_instances,
+            s.covered_by_earlier, s.residual.coded_points, s.residual_bytes,
+            s.residual.angle_factor, s.residual.range_factor,
+            s.residual.target_met ? "" : " — inlier target NOT met");
+}
+
+void count_inliers(CompressOutcome& out) {
+    std::size_t inliers = 0;
+    out.points = 0;
+    for (const auto& s : out.compact.scans) {
+        inliers += s.residual.inliers;
+        out.points += s.points;
+    }
+    out.scans = out.compact.scans.size();
+    out.inliers_estimate =
+        out.points > 0 ? static_cast<double>(inliers) / static_cast<double>(out.points) : 0.0;
+}
+
+// Scans drawn without replacement from the seed until they hold `points` points, in data-set
+// order.
+std::vector<std::size_t> sample_scans(const Dataset& data, std::size_t points, std::uint64_t seed) {
+    std::vector<std::size_t> order(data.scans.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    SplitMix64 rng(seed ^ 0x5ca75a3b1e5ULL);
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    std::vector<std::size_t> chosen;
+    std::size_t total = 0;
+    for (const std::size_t s : order) {
+        if (total >= points) break;
+        chosen.push_back(s);
+        total += data.scans[s].points.size();
+    }
+    std::sort(chosen.begin(), chosen.end());
+    return chosen;
+}
+
+// The model file of encoding one scan with the sample's alphabet: X.model.h5 → X.model.scan.h5.
+std::filesystem::path scan_model_path(const std::string& model_path) {
+    std::filesystem::path p(model_path);
+    p.replace_extension(".scan.h5");
+    return p;
+}
+
 }  // namespace
+
+CompressOutcome compress_streaming(const io::ScanSource& source,
+                                   const PipelineConfig& config,
+                                   const CompressRequest& request) {
+    namespace flow = tbb::flow;
+    struct ScanMsg {
+        std::size_t index = 0;
+        std::shared_ptr<Scan> scan;  // bulky payloads travel as shared_ptr
+        std::shared_ptr<std::vector<double>> sigmas;
+        double alpha = 0.0;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    CompactEncoder encoder(config.codec, std::string("recur3d ") + RECUR3D_VERSION_STRING,
+                           compact_config_text(config));
+    const std::size_t n_scans = source.size();
+    if (n_scans == 0) throw std::runtime_error(source.name() + ": the data set has no scans");
+    Progress progress("compress", n_scans, request.show_progress);
+    std::size_t next = 0, done = 0, points = 0, residual_bytes = 0;
+
+    flow::graph g;
+    flow::input_node<ScanMsg> read(g, [&](tbb::flow_control& fc) -> ScanMsg {
+        if (next == n_scans) {
+            fc.stop();
+            return {};
+        }
+        ScanMsg m;
+        m.index = next;
+        m.scan = std::make_shared<Scan>(source.read(next++));
+        return m;
+    });
+    // Scans in flight at once (run.scans_in_flight) bound the memory.
+    flow::limiter_node<ScanMsg> limiter(g, config.run.scans_in_flight);
+    flow::function_node<ScanMsg, ScanMsg> prepare(g, flow::unlimited, [&](ScanMsg m) {
+        m.sigmas = std::make_shared<std::vector<double>>();
+        m.sigmas->reserve(m.scan->points.size());
+        append_scan_sigmas(*m.scan, m.index, config.likelihood, *m.sigmas);
+        m.alpha = sigma_alpha_rad(*m.scan, config.likelihood);
+        return m;
+    });
+    flow::sequencer_node<ScanMsg> in_order(g, [](const ScanMsg& m) { return m.index; });
+    // The encoder is sequential across scans (a scan's points are tested against the decoded
+    // points of the scans before it); its steps run parallel loops inside.
+    flow::function_node<ScanMsg, flow::continue_msg> encode(g, flow::serial, [&](const ScanMsg& m) {
+        const CompactScanReport& r =
+            encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
+        points += r.points;
+        residual_bytes += r.residual_bytes;
+        progress.update(++done,
+                        fmt::format("{} points, {:.2f} bits a point", points,
+                                    8.0 * static_cast<double>(residual_bytes) /
+                                        static_cast<double>(std::max<std::size_t>(points, 1))));
+        return flow::continue_msg{};  // frees a limiter slot; the scan is released here
+    });
+    flow::make_edge(read, limiter);
+    flow::make_edge(limiter, prepare);
+    flow::make_edge(prepare, in_order);
+    flow::make_edge(in_order, encode);
+    flow::make_edge(encode, limiter.decrementer());
+    read.activate();
+    g.wait_for_all();  // rethrows an exception that escaped a node body
+    progress.finish();
+
+    CompressOutcome out;
+    out.compact = encoder.finish();
+    out.codec_s = seconds_since(t0);
+    out.direct_bytes = out.compact.bytes.size();
+    count_inliers(out);
+    out.bits_per_point_direct =
+        out.points > 0 ? 8.0 * static_cast<double>(section_bytes(out.compact, "RESI")) /
+                             static_cast<double>(out.points)
+                       : 0.0;
+    log_scans(out);
+    return out;
+}
 
 std::string compact_config_text(const PipelineConfig& config) {
     const auto defaults = flatten(PipelineConfig{});
     std::string text;
     for (const auto& [key, value] : flatten(config)) {
+        if (key.starts_with("run.")) continue;  // how the run was scheduled, not what it made
         const auto it = std::find_if(defaults.begin(), defaults.end(),
                                      [&](const auto& d) { return d.first == key; });
         if (it == defaults.end() || it->second != value) text += key + ": " + value + "\n";
@@ -81,47 +208,96 @@ CompressOutcome compress_dataset(const Dataset& data,
         e.show_progress = request.show_progress;
         e.metrics = false;  // the compact file is measured, not the model
         t0 = std::chrono::steady_clock::now();
-        const ExperimentResult model = run_experiment(e, data, request.input_path);
-        out.learn_s = seconds_since(t0);
-        std::vector<std::uint32_t> instance_scan;
-        for (const Instance& inst : model.file.model.instances) {
-            const auto it = std::upper_bound(model.feature_scan_begin.begin(),
-                                             model.feature_scan_begin.end(), inst.feature);
-            instance_scan.push_back(
-                static_cast<std::uint32_t>(it - model.feature_scan_begin.begin() - 1));
+        const std::size_t sample = config.codec.learn_sample_points;
+        const bool sampled =
+            request.alphabet_path.empty() && sample > 0 && data.total_points() > sample;
+        ExperimentResult model;
+        CompactResult with_words;
+        std::size_t instance_count = 0;  // instances in with_words
+        if (!sampled) {
+            model = run_experiment(e, data, request.input_path);
+            out.learn_s = seconds_since(t0);
+            std::vector<std::uint32_t> instance_scan;
+            for (const Instance& inst : model.file.model.instances) {
+                const auto it = std::upper_bound(model.feature_scan_begin.begin(),
+                                                 model.feature_scan_begin.end(), inst.feature);
+                instance_scan.push_back(
+                    static_cast<std::uint32_t>(it - model.feature_scan_begin.begin() - 1));
+            }
+            in.alphabet = &model.file.alphabet;
+            in.model = &model.file.model;
+            in.instance_scan = instance_scan;
+            in.epsilon_m = model.file.epsilon_m;
+            t0 = std::chrono::steady_clock::now();
+            with_words = compress_model(in, config.codec);
+            out.codec_s += seconds_since(t0);
+            instance_count = model.file.model.instances.size();
+        } else {
+            // The alphabet from a sample of whole scans, then each scan encoded with it alone.
+            Dataset part;
+            part.name = data.name;
+            for (const std::size_t s : sample_scans(data, sample, config.seed))
+                part.scans.push_back(data.scans[s]);
+            spdlog::info(
+                "compress: learning on {} of {} scans ({} of {} points, "
+                "codec.learn_sample_points {})",
+                part.scans.size(), data.scans.size(), part.total_points(), data.total_points(),
+                sample);
+            model = run_experiment(e, part, request.input_path);
+            out.learn_s = seconds_since(t0);
+            if (model.file.alphabet.words.empty()) {
+                // No word paid on the sample: the file is the direct one.
+                spdlog::info("compress: no word learned on the sample; every point coded directly");
+                out.compact = std::move(direct);
+                count_inliers(out);
+                log_scans(out);
+                return out;
+            }
+            CompactEncoder encoder(config.codec, in.writer, in.config_yaml);
+            encoder.set_alphabet(model.file.alphabet, model.file.epsilon_m);
+            Experiment scan_e = e;
+            scan_e.alphabet_model = request.model_path;
+            scan_e.files = ExperimentFiles{};
+            scan_e.files.model = scan_model_path(request.model_path);
+            scan_e.resume = ResumePolicy::kRefuse;
+            scan_e.show_progress = false;
+            Progress progress("encode", data.scans.size(), request.show_progress);
+            std::size_t offset = 0;
+            std::size_t instances = 0;
+            for (std::size_t s = 0; s < data.scans.size(); ++s) {
+                Dataset one;
+                one.name = data.name;
+                one.scans.push_back(data.scans[s]);
+                const ExperimentResult r = run_experiment(scan_e, one, request.input_path);
+                const Scan& scan = data.scans[s];
+                encoder.add_scan(scan, in.sigmas.subspan(offset, scan.points.size()), alpha[s],
+                                 in.lambda, r.file.model.instances);
+                offset += scan.points.size();
+                instances += r.file.model.instances.size();
+                progress.update(s + 1, fmt::format("{} instances", instances));
+            }
+            progress.finish();
+            std::filesystem::remove(scan_e.files.model);
+            with_words = encoder.finish();
+            instance_count = instances;
+            out.codec_s += seconds_since(t0) - out.learn_s;
         }
-        in.alphabet = &model.file.alphabet;
-        in.model = &model.file.model;
-        in.instance_scan = instance_scan;
-        in.epsilon_m = model.file.epsilon_m;
-        t0 = std::chrono::steady_clock::now();
-        CompactResult with_words = compress_model(in, config.codec);
-        out.codec_s += seconds_since(t0);
         spdlog::info(
             "compress: {} words, {} instances: {} bytes; every point coded directly: {} bytes",
-            model.file.alphabet.words.size(), model.file.model.instances.size(),
-            with_words.bytes.size(), direct.bytes.size());
+            model.file.alphabet.words.size(), instance_count, with_words.bytes.size(),
+            direct.bytes.size());
         // The least rate found: a learned model that does not pay for itself is not used; a given
         // alphabet (--alphabet) is, as asked.
         if (!request.alphabet_path.empty() || with_words.bytes.size() < direct.bytes.size()) {
             out.compact = std::move(with_words);
-            out.instances = model.file.model.instances.size();
+            out.instances = instance_count;
         } else {
-            out.words_dropped = !model.file.model.instances.empty();
+            out.words_dropped = instance_count > 0;
             out.compact = std::move(direct);
         }
     }
-    std::size_t inliers = 0;
-    for (const auto& s : out.compact.scans) inliers += s.residual.inliers;
-    out.inliers_estimate = n > 0 ? static_cast<double>(inliers) / static_cast<double>(n) : 0.0;
-    for (const auto& s : out.compact.scans)
-        spdlog::info(
-            "scan {}: {} points, {} instances ({} B), {} explained by instances, {} by earlier "
-            "scans, {} coded directly ({} B, steps {}·α, {}·tan(α/2)){}",
-            s.name, s.points, s.instances, s.instance_bytes, s.covered_by_instances,
-            s.covered_by_earlier, s.residual.coded_points, s.residual_bytes,
-            s.residual.angle_factor, s.residual.range_factor,
-            s.residual.target_met ? "" : " — inlier target NOT met");
+    count_inliers(out);
+    log_scans(out);
     return out;
 }
 
