@@ -198,17 +198,25 @@ DecodedAlphabet decode_alphabet(std::span<const std::uint8_t> bytes, std::uint32
         if (dec.overrun() || n > (1U << 24))
             throw std::runtime_error("alphabet: word " + std::to_string(w) + " has a damaged size");
         PointCloud pts;
-        std::array<std::int32_t, 3> c{};
+        // 64-bit sums: a damaged stream's deltas must not overflow; the encoder's grid
+        // coordinates are int32 (lround of a word point over the step), so larger is damage.
+        std::array<std::int64_t, 3> c{};
         for (std::uint32_t i = 0; i < n; ++i) {
             if (i == 0) {
                 for (auto& v : c) v = decode_sint(dec, first);
             } else {
-                c[0] += static_cast<std::int32_t>(decode_uint(dec, dx));
+                c[0] += decode_uint(dec, dx);
                 c[1] += decode_sint(dec, dy);
                 c[2] += decode_sint(dec, dz);
             }
-            pts.emplace_back(static_cast<float>(c[0] * step), static_cast<float>(c[1] * step),
-                             static_cast<float>(c[2] * step));
+            for (const std::int64_t v : c)
+                if (v > 0x7FFFFFFF || v < -0x7FFFFFFF)
+                    throw std::runtime_error("alphabet: word " + std::to_string(w) +
+                                             " has a point off the grid");
+            // |c| < 2^31: exact in double.
+            pts.emplace_back(static_cast<float>(static_cast<double>(c[0]) * step),
+                             static_cast<float>(static_cast<double>(c[1]) * step),
+                             static_cast<float>(static_cast<double>(c[2]) * step));
             if ((i & 1023) == 0 && dec.overrun())
                 throw std::runtime_error("alphabet: the stream ends inside word " +
                                          std::to_string(w));
@@ -297,10 +305,13 @@ std::vector<DecodedInstance> decode_instances(std::span<const std::uint8_t> byte
         Cell c;
         c.row = static_cast<std::int32_t>(compact_bits(mo >> 1));
         c.col = static_cast<std::int32_t>(compact_bits(mo));
-        c.k = prev_k + decode_sint(dec, m.range_step[mo == prev_morton ? 1 : 0]);
-        if (c.row >= grid.rows() || c.col >= grid.columns() || std::abs(c.k) > (1 << 26))
+        // In 64 bits first: a damaged stream's range delta must not overflow the sum.
+        const std::int64_t k =
+            std::int64_t{prev_k} + decode_sint(dec, m.range_step[mo == prev_morton ? 1 : 0]);
+        if (c.row >= grid.rows() || c.col >= grid.columns() || k > (1 << 26) || k < -(1 << 26))
             throw std::runtime_error("instances: instance " + std::to_string(j) +
                                      " lies outside the grid");
+        c.k = static_cast<std::int32_t>(k);
         prev_morton = mo;
         prev_k = c.k;
         DecodedInstance inst;
@@ -313,7 +324,9 @@ std::vector<DecodedInstance> decode_instances(std::span<const std::uint8_t> byte
         Eigen::Vector3d w;
         for (int a = 0; a < 3; ++a) {
             const auto pred = static_cast<std::int32_t>(std::lround(prev_w[a] / step));
-            w[a] = (pred + decode_sint(dec, m.rotation[a])) * step;
+            // Summed in double (exact below 2^53, so the same bits as the int sum of a valid
+            // stream): a damaged stream's rotation step must not overflow an int.
+            w[a] = (static_cast<double>(pred) + decode_sint(dec, m.rotation[a])) * step;
         }
         prev_w = w;
         inst.T_world_word.linear() = rotation_from_vector(w);

@@ -192,6 +192,14 @@ Prediction predict(const RowBuffer& cur,
     return {last_k, 10 * 16 + context};
 }
 
+// Range bins a decoded cell may have (cell_of gives |k| far below this for 1 mm .. 10^6 m).
+constexpr std::int64_t kMaxRangeBin = std::int64_t{1} << 26;
+
+void check_bin(std::int64_t k) {
+    if (k > kMaxRangeBin || k < -kMaxRangeBin)
+        throw std::runtime_error("a range bin " + std::to_string(k) + " outside the grid");
+}
+
 // The one traversal of the range image. Encoding and counting read `cells` (sorted, unique);
 // decoding appends to `out` and checks what it decodes against the grid and `count`.
 template <class Ops>
@@ -270,6 +278,9 @@ void traverse(Ops ops,
             const Prediction p = predict(*cur, up.data(), x, left_x, last_k, choice);
             const std::int32_t residual = ops.sint(m.residual[static_cast<std::size_t>(p.cls)],
                                                    Ops::kDecoding ? 0 : cells[next].k - p.value);
+            // A damaged stream can decode any residual: range bins beyond ±2^26 (ranges far
+            // outside 1 mm .. 10^6 m at any grid) are refused before the int32 sum could overflow.
+            if constexpr (Ops::kDecoding) check_bin(std::int64_t{p.value} + residual);
             std::int32_t k = p.value + residual;
             choice.update(p, k);
             cur->occ[x] = 1;
@@ -283,7 +294,9 @@ void traverse(Ops ops,
                         Ops::kDecoding ? 0U
                                        : static_cast<std::uint32_t>(cells[next + i].k -
                                                                     cells[next + i - 1].k - 1);
-                    k += 1 + static_cast<std::int32_t>(ops.uint(m.range_step, step));
+                    const std::uint32_t inc = ops.uint(m.range_step, step);
+                    if constexpr (Ops::kDecoding) check_bin(std::int64_t{k} + 1 + inc);
+                    k += 1 + static_cast<std::int32_t>(inc);
                 }
                 if constexpr (Ops::kDecoding) out->push_back({row, col, k});
             }

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "io/features_file.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -125,10 +126,14 @@ DatasetFeatures read_features_h5(const std::string& path, FeaturesFileInfo* info
     meta.dataset_name = f.read_attr_string("/", "dataset_name");
     meta.config_yaml = f.read_attr_string("/", "config");
     meta.delta_m = f.read_attr_double("/", "delta_m");
-    meta.patch_size = static_cast<int>(f.read_attr_int64("/", "patch_size"));
+    const std::int64_t patch = f.read_attr_int64("/", "patch_size");
     const std::uint64_t scans = f.read_attr_uint64("/", "scan_count");
-    if (meta.patch_size < 1)
-        bad(path, "/", "patch_size must be >= 1, found " + std::to_string(meta.patch_size));
+    if (patch < 1 || patch > 64)
+        bad(path, "/", "patch_size must be in 1..64, found " + std::to_string(patch));
+    if (!(meta.delta_m > 0.0 && std::isfinite(meta.delta_m)))
+        bad(path, "/",
+            "delta_m must be a finite length > 0, found " + std::to_string(meta.delta_m));
+    meta.patch_size = static_cast<int>(patch);
     const auto P2 =
         static_cast<std::size_t>(meta.patch_size) * static_cast<std::size_t>(meta.patch_size);
     const std::vector<std::string> groups =
@@ -167,6 +172,10 @@ DatasetFeatures read_features_h5(const std::string& path, FeaturesFileInfo* info
             for (int r = 0; r < 4; ++r)
                 for (int c = 0; c < 4; ++c)
                     m(r, c) = pose.values[16 * k + static_cast<std::size_t>(4 * r + c)];
+            if (!m.allFinite() || m.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+                bad(path, "/" + g + "/T_world_feature",
+                    "row " + std::to_string(k) +
+                        ": expected a finite rigid transform with last row 0 0 0 1");
             ft.T_world_feature.matrix() = m;
             ft.descriptor.assign(
                 descriptor.values.begin() + static_cast<std::ptrdiff_t>(k * P2),

@@ -11,6 +11,8 @@
 #include <system_error>
 #include <utility>
 
+#include "io/memory_limit.hpp"
+
 namespace recur3d::io {
 namespace {
 
@@ -140,10 +142,59 @@ std::string shape_text(const std::vector<std::size_t>& dims) {
 
 }  // namespace
 
+// Deflate codes at most 258 bytes with a 1-bit-per-literal minimum of ~2 bits: no block inflates
+// more than 1032 times; shuffle and fletcher32 do not change the size. With some slack for the
+// chunk index and partial chunks.
+constexpr std::uint64_t kDeflateMaxRatio = 1100;
+
 struct H5File::Impl {
     std::string path;      // the final path
     std::string tmp_path;  // PATH.tmp while writing, "" when read-only
     Handle file;
+    std::uint64_t file_bytes = 0;  // size of the file opened for reading
+
+    /// Refuses a read of `bytes` that the file cannot hold or the memory limit does not allow,
+    /// before the buffer for it is allocated.
+    void check_size(const std::string& object, const std::string& what, std::uint64_t bytes) const {
+        check_memory(path + ": " + object, what, bytes);
+        if (!tmp_path.empty() || bytes <= file_bytes) return;
+        fail(object, what + " needs " + std::to_string(bytes) + " bytes, more than the whole " +
+                         std::to_string(file_bytes) + "-byte file");
+    }
+
+    /// The stored bytes of a dataset against the bytes its extents declare: unfiltered data must
+    /// be all there, deflated data can inflate at most kDeflateMaxRatio times. External files and
+    /// virtual datasets (data in other files) are refused.
+    void check_storage(hid_t dset, const std::string& p, std::uint64_t bytes) const {
+        const Handle dcpl(check(H5Dget_create_plist(dset), p, "cannot get creation properties"),
+                          H5Pclose);
+        const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+        if (layout == H5D_VIRTUAL)
+            fail(p,
+                 "expected data stored in this file, found a virtual "
+                 "dataset (data in other files)");
+        if (check(H5Pget_external_count(dcpl.get()), p, "cannot query external storage") > 0)
+            fail(p, "expected data stored in this file, found external raw data files");
+        const int nfilters = check(H5Pget_nfilters(dcpl.get()), p, "cannot query filters");
+        bool bounded = true;
+        for (int i = 0; i < nfilters; ++i) {
+            unsigned flags = 0, config = 0;
+            std::size_t cd_count = 0;
+            const H5Z_filter_t f = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags,
+                                                  &cd_count, nullptr, 0, nullptr, &config);
+            if (f != H5Z_FILTER_DEFLATE && f != H5Z_FILTER_SHUFFLE && f != H5Z_FILTER_FLETCHER32)
+                bounded = false;
+        }
+        const hsize_t stored = H5Dget_storage_size(dset);
+        const std::string declared = std::to_string(bytes) + " bytes declared by its shape";
+        if (nfilters == 0 && stored < bytes)
+            fail(p, "expected " + declared + ", found " + std::to_string(stored) +
+                        " bytes stored (truncated or corrupt?)");
+        if (nfilters > 0 && bounded && bytes / kDeflateMaxRatio > stored)
+            fail(p, "expected " + declared + " to inflate from at most " +
+                        std::to_string(kDeflateMaxRatio) + " times fewer, found only " +
+                        std::to_string(stored) + " compressed bytes stored (corrupt?)");
+    }
 
     [[noreturn]] void fail(const std::string& object, const std::string& what) const {
         std::string message = path + ": ";
@@ -340,7 +391,13 @@ struct H5File::Impl {
         if (!type_matches<T>(type.get()))
             fail(p, "expected " + type_label<T>() + " elements, found " + type_label(type.get()));
         std::size_t count = 1;
-        for (auto d : found_dims) count *= d;
+        for (auto d : found_dims) count = checked_mul(path + ": " + p + ": shape", count, d);
+        const std::uint64_t bytes = checked_mul(path + ": " + p + ": shape", count, sizeof(T));
+        if (count > 0) {
+            check_memory(path + ": " + p,
+                         "a " + shape_text(found_dims) + " array of " + type_label<T>(), bytes);
+            check_storage(dset.get(), p, bytes);
+        }
         std::vector<T> values(count);
         if (count > 0)
             check(
@@ -411,6 +468,9 @@ H5File H5File::open_read(const std::string& path) {
     const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
     if (id < 0) impl->fail("", "cannot open HDF5 file (truncated or corrupt?)");
     impl->file = Handle(id, H5Fclose);
+    hsize_t file_bytes = 0;
+    impl->check(H5Fget_filesize(id, &file_bytes), "", "cannot get the file size");
+    impl->file_bytes = file_bytes;
     return H5File(std::move(impl));
 }
 
@@ -544,6 +604,7 @@ std::string H5File::read_attr_string(const std::string& object, const std::strin
         return value;
     }
     const std::size_t size = H5Tget_size(type.get());
+    impl_->check_size(label, "a string of " + std::to_string(size) + " bytes", size);
     std::string value(size, '\0');
     impl_->check(H5Aread(attr.get(), type.get(), value.data()), label, "cannot read");
     value.resize(value.find('\0') == std::string::npos ? size : value.find('\0'));
@@ -571,6 +632,8 @@ std::vector<double> H5File::read_attr_doubles(const std::string& object,
     if (!type_matches<double>(type.get()) || rank != 1)
         impl_->fail("", label + ": expected a 1-D float64 array, found rank " +
                             std::to_string(rank) + " of " + type_label(type.get()));
+    impl_->check_size(label, std::to_string(n) + " float64 values",
+                      checked_mul(path() + ": " + label, static_cast<std::uint64_t>(n), 8));
     std::vector<double> values(static_cast<std::size_t>(n));
     if (n > 0)
         impl_->check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, values.data()), label, "cannot read");

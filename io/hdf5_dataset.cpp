@@ -91,6 +91,12 @@ Dataset read_dataset_h5(const std::string& path) {
                                      units + "'");
         scan.alpha_h_rad = file.read_attr_double(group, "alpha_h_rad");
         scan.alpha_v_rad = file.read_attr_double(group, "alpha_v_rad");
+        for (const double a : {scan.alpha_h_rad, scan.alpha_v_rad})
+            if (!(a >= 0.0 && a <= 3.14159265358979323846))
+                throw std::runtime_error(path + ": /" + group +
+                                         ": expected alpha_h_rad and alpha_v_rad in [0, pi] (0 = "
+                                         "unknown), found " +
+                                         std::to_string(a));
         // Optional: a file written by another tool says nothing about it, yet α is in the file.
         scan.alpha_source = file.has_attr(group, "alpha_source")
                                 ? file.read_attr_string(group, "alpha_source")

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "io/model_file.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -128,13 +129,32 @@ void write_alphabet(H5File& f, const Alphabet& a) {
     f.write_1d("alphabet/source_feature", source_feature);
 }
 
+// Largest patch side a descriptor may have (features.descriptor.patch_size is in 2..64).
+constexpr std::int64_t kMaxPatchSize = 64;
+
+bool finite_pose(const double* rowmajor) {
+    for (int i = 0; i < 12; ++i)
+        if (!std::isfinite(rowmajor[i])) return false;
+    return rowmajor[12] == 0.0 && rowmajor[13] == 0.0 && rowmajor[14] == 0.0 && rowmajor[15] == 1.0;
+}
+
 Alphabet read_alphabet_group(const H5File& f) {
     Alphabet a;
     a.delta_m = f.read_attr_double("alphabet", "delta_m");
-    a.patch_size = static_cast<int>(f.read_attr_int64("alphabet", "patch_size"));
+    const std::int64_t patch = f.read_attr_int64("alphabet", "patch_size");
     const auto n = f.read_attr_uint64("alphabet", "words");
-    if (a.patch_size < 1 || !(a.delta_m > 0.0))
-        throw std::runtime_error(f.path() + ": alphabet: invalid delta_m or patch_size");
+    if (!(a.delta_m > 0.0 && std::isfinite(a.delta_m)))
+        throw std::runtime_error(f.path() +
+                                 ": alphabet: delta_m must be a finite length > 0, found " +
+                                 std::to_string(a.delta_m));
+    if (patch < 1 || patch > kMaxPatchSize)
+        throw std::runtime_error(f.path() + ": alphabet: patch_size must be in 1.." +
+                                 std::to_string(kMaxPatchSize) + ", found " +
+                                 std::to_string(patch));
+    if (n >= 0xFFFFFFFFULL)
+        throw std::runtime_error(f.path() + ": alphabet: words must be below 2^32 - 1, found " +
+                                 std::to_string(n));
+    a.patch_size = static_cast<int>(patch);
     const std::size_t p2 =
         static_cast<std::size_t>(a.patch_size) * static_cast<std::size_t>(a.patch_size);
     const auto desc = f.read_2d<float>("alphabet/descriptors", n, p2);
@@ -147,13 +167,23 @@ Alphabet read_alphabet_group(const H5File& f) {
         throw std::runtime_error(f.path() + ": alphabet: point_offsets, source_scan or " +
                                  "source_feature do not match " + std::to_string(n) +
                                  " words and " + std::to_string(points.rows) + " points");
+    // The whole index array before any of it is used: ascending, so every word's range lies
+    // inside the points (the first is 0 and the last the point count, checked above).
+    for (std::size_t w = 0; w < n; ++w)
+        if (offsets[w + 1] < offsets[w])
+            throw std::runtime_error(
+                f.path() + ": alphabet/point_offsets is not ascending (entry " +
+                std::to_string(w + 1) + " = " + std::to_string(offsets[w + 1]) + " < " +
+                std::to_string(offsets[w]) + ")");
+    for (const float v : points.values)
+        if (!std::isfinite(v))
+            throw std::runtime_error(f.path() + ": alphabet/points: expected finite coordinates");
     a.words.resize(n);
     for (std::size_t w = 0; w < n; ++w) {
         Word& word = a.words[w];
         word.descriptor.assign(desc.values.begin() + static_cast<std::ptrdiff_t>(w * p2),
                                desc.values.begin() + static_cast<std::ptrdiff_t>((w + 1) * p2));
-        if (offsets[w + 1] < offsets[w])
-            throw std::runtime_error(f.path() + ": alphabet/point_offsets is not ascending");
+        word.points.reserve(static_cast<std::size_t>(offsets[w + 1] - offsets[w]));
         for (auto i = offsets[w]; i < offsets[w + 1]; ++i)
             word.points.emplace_back(points.values[3 * i], points.values[3 * i + 1],
                                      points.values[3 * i + 2]);
@@ -286,6 +316,9 @@ ModelFile read_model_file(const std::string& path) {
     m.alphabet = read_alphabet_group(f);
 
     m.epsilon_m = f.read_attr_double("model", "epsilon_m");
+    if (!(m.epsilon_m > 0.0 && std::isfinite(m.epsilon_m)))
+        throw std::runtime_error(path + ": model: epsilon_m must be a finite length > 0, found " +
+                                 std::to_string(m.epsilon_m));
     const auto word = f.read_1d<std::uint32_t>("model/word");
     const auto feature = f.read_1d<std::uint32_t>("model/feature");
     const auto poses = f.read_2d<double>("model/T_world_word", word.size(), 16);
@@ -298,6 +331,9 @@ ModelFile read_model_file(const std::string& path) {
             throw std::runtime_error(path + ": model/word[" + std::to_string(i) +
                                      "] = " + std::to_string(word[i]) + " but the alphabet has " +
                                      std::to_string(m.alphabet.words.size()) + " words");
+        if (!finite_pose(&poses.values[16 * i]))
+            throw std::runtime_error(path + ": model/T_world_word[" + std::to_string(i) +
+                                     "]: expected a finite rigid transform with last row 0 0 0 1");
         m.model.instances[i] = Instance{word[i], pose_from(&poses.values[16 * i]), feature[i]};
     }
 
@@ -366,6 +402,33 @@ Checkpoint read_checkpoint(const std::string& path) {
             path + ": checkpoint is inconsistent (history of " + std::to_string(c.history.size()) +
             " rounds, round attribute " + std::to_string(c.progress.round) + ", " +
             std::to_string(c.accepted_features.size()) + " accepted features)");
+    // The counters a resumed run continues from: rounds numbered 0, 1, 2, …, candidates counted
+    // up to the last record, the accepted features those of the history in order.
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < c.history.size(); ++i) {
+        const RoundRecord& r = c.history[i];
+        const std::string row = path + ": history row " + std::to_string(i);
+        if (r.round != i)
+            throw std::runtime_error(row + ": expected round " + std::to_string(i) + ", found " +
+                                     std::to_string(r.round));
+        if (i > 0 && r.candidates_done < c.history[i - 1].candidates_done)
+            throw std::runtime_error(row + ": candidates_done decreases");
+        if (!std::isfinite(r.bic) || !std::isfinite(r.log_likelihood))
+            throw std::runtime_error(row + ": expected a finite criterion and ln L");
+        if (r.accepted_feature >= 0 &&
+            static_cast<std::uint64_t>(r.accepted_feature) != c.accepted_features[k++])
+            throw std::runtime_error(row + ": accepted feature " +
+                                     std::to_string(r.accepted_feature) +
+                                     " differs from history/accepted_features");
+    }
+    if (c.progress.candidates_done != c.history.back().candidates_done ||
+        c.progress.failures_in_a_row != c.history.back().failures_in_a_row)
+        throw std::runtime_error(
+            path + ": checkpoint claims " + std::to_string(c.progress.candidates_done) +
+            " candidates done and " + std::to_string(c.progress.failures_in_a_row) +
+            " failures in a row, its last history row " +
+            std::to_string(c.history.back().candidates_done) + " and " +
+            std::to_string(c.history.back().failures_in_a_row));
     return c;
 }
 

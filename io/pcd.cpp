@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "io/memory_limit.hpp"
+
 namespace recur3d::io {
 namespace {
 
@@ -35,7 +37,12 @@ struct PcdHeader {
     std::string data;
     std::size_t data_offset = 0;  // first byte after the DATA line
     std::size_t data_line = 0;    // line number of the DATA line
+    std::size_t record = 0;       // bytes per interleaved binary record
+    std::size_t columns = 0;      // values per ascii line
 };
+
+// LZF codes at most 264 bytes with a 3-byte back reference: no block inflates more than this.
+constexpr std::uint64_t kLzfMaxRatio = 88;
 
 [[noreturn]] void fail_line(const std::string& path, std::size_t line, const std::string& what) {
     throw std::runtime_error(path + ": line " + std::to_string(line) + ": " + what);
@@ -174,6 +181,7 @@ PcdHeader parse_header(const std::string& path, std::string_view bytes) {
         fail_line(path, count_line,
                   "expected " + std::to_string(nf) + " COUNT values (one per field), found " +
                       std::to_string(counts.size()));
+    // Declared sizes are untrusted: every product and sum is checked before it is used.
     std::size_t offset = 0, column = 0;
     for (std::size_t i = 0; i < nf; ++i) {
         h.fields[i].size = sizes[i];
@@ -181,16 +189,21 @@ PcdHeader parse_header(const std::string& path, std::string_view bytes) {
         h.fields[i].count = counts[i];
         h.fields[i].offset = offset;
         h.fields[i].column = column;
-        offset += sizes[i] * counts[i];
-        column += counts[i];
+        const std::string where = path + ": line " + std::to_string(size_line) + ": field '" +
+                                  h.fields[i].name + "' SIZE x COUNT";
+        offset = checked_add(where, offset, checked_mul(where, sizes[i], counts[i]));
+        column = checked_add(path + ": COUNT", column, counts[i]);
     }
+    h.record = offset;
+    h.columns = column;
+    const std::string wh = path + ": WIDTH x HEIGHT";
     if (!h.has_points) {
         if (!h.has_width)
             throw std::runtime_error(path +
                                      ": expected POINTS or WIDTH in the header, found neither");
-        h.points = h.width * h.height;
+        h.points = checked_mul(wh, h.width, h.height);
     }
-    if (h.has_width && h.points != h.width * h.height)
+    if (h.has_width && h.points != checked_mul(wh, h.width, h.height))
         throw std::runtime_error(path + ": POINTS " + std::to_string(h.points) +
                                  " does not equal WIDTH x HEIGHT = " + std::to_string(h.width) +
                                  " x " + std::to_string(h.height));
@@ -230,23 +243,44 @@ RawScan read_pcd_raw(const std::string& path, const InputConfig& config) {
     const PcdHeader h = parse_header(path, bytes);
     const PcdField* xyz[3] = {&xyz_field(path, h, "x"), &xyz_field(path, h, "y"),
                               &xyz_field(path, h, "z")};
-    std::size_t record = 0, columns = 0;
-    for (const auto& f : h.fields) {
-        record += f.size * f.count;
-        columns += f.count;
-    }
+    const std::size_t record = h.record, columns = h.columns;
     const std::size_t n = h.points;
     const double scale = unit_scale(config, 1.0);
+    const std::string_view body = std::string_view(bytes).substr(h.data_offset);
+
+    // The header's point count against the bytes that follow it, before anything is allocated.
+    // Ascii: a line of C values takes at least 2C bytes ("0 0 0\n"), the last one 2C − 1, so at
+    // most `most` points can follow; the parser below reports what is wrong with the lines.
+    std::size_t most = n;
+    if (h.data == "ascii") {
+        most = std::min(n, (body.size() + 1) / 2 / columns);
+    } else if (h.data == "binary") {
+        const std::size_t need = checked_mul(path + ": POINTS x record bytes", n, record);
+        if (body.size() < need)
+            fail_offset(path, h.data_offset + body.size(),
+                        "expected " + std::to_string(n) + " points x " + std::to_string(record) +
+                            " bytes = " + std::to_string(need) +
+                            " bytes of binary data, found only " + std::to_string(body.size()) +
+                            " (file truncated?)");
+        if (body.size() > need)
+            fail_offset(path, h.data_offset + need,
+                        "expected the end of the file after " + std::to_string(n) +
+                            " points (POINTS), found " + std::to_string(body.size() - need) +
+                            " more bytes");
+    } else {
+        // binary_compressed: LZF inflates at most kLzfMaxRatio times (checked below).
+        most = std::min(n, body.size() / record * kLzfMaxRatio + 1);
+    }
+    check_point_memory(path, most);
 
     RawScan raw;
     raw.name = file_stem(path);
     raw.source = path;
     raw.T_file_sensor = h.viewpoint;
     raw.T_file_sensor.translation() *= scale;
-    raw.points.resize(n);
-    const std::string_view body = std::string_view(bytes).substr(h.data_offset);
 
     if (h.data == "ascii") {
+        raw.points.reserve(most);
         LineReader lines(body);
         std::string_view line;
         std::size_t k = 0;
@@ -263,14 +297,16 @@ RawScan read_pcd_raw(const std::string& path, const InputConfig& config) {
                               " values (one per field "
                               "column), found " +
                               std::to_string(tok.size()));
+            Eigen::Vector3d p;
             for (int a = 0; a < 3; ++a) {
                 const auto v = parse_double(tok[xyz[a]->column]);
                 if (!v)
                     fail_line(path, line_no,
                               "expected a number for field '" + xyz[a]->name + "', found '" +
                                   std::string(tok[xyz[a]->column]) + "'");
-                raw.points[k][a] = *v * scale;
+                p[a] = *v * scale;
             }
+            raw.points.push_back(p);
             ++k;
         }
         if (k != n)
@@ -281,18 +317,7 @@ RawScan read_pcd_raw(const std::string& path, const InputConfig& config) {
     }
 
     if (h.data == "binary") {
-        const std::size_t need = n * record;
-        if (body.size() < need)
-            fail_offset(path, h.data_offset + body.size(),
-                        "expected " + std::to_string(n) + " points x " + std::to_string(record) +
-                            " bytes = " + std::to_string(need) +
-                            " bytes of binary data, found only " + std::to_string(body.size()) +
-                            " (file truncated?)");
-        if (body.size() > need)
-            fail_offset(path, h.data_offset + need,
-                        "expected the end of the file after " + std::to_string(n) +
-                            " points (POINTS), found " + std::to_string(body.size() - need) +
-                            " more bytes");
+        raw.points.resize(n);
         for (std::size_t k = 0; k < n; ++k) {
             const char* rec = body.data() + k * record;
             for (int a = 0; a < 3; ++a)
@@ -310,7 +335,7 @@ RawScan read_pcd_raw(const std::string& path, const InputConfig& config) {
     std::uint32_t csize = 0, usize = 0;
     std::memcpy(&csize, body.data(), 4);
     std::memcpy(&usize, body.data() + 4, 4);
-    const std::size_t need = n * record;
+    const std::size_t need = checked_mul(path + ": POINTS x record bytes", n, record);
     if (usize != need)
         fail_offset(path, h.data_offset + 4,
                     "expected an uncompressed size of " + std::to_string(n) + " points x " +
@@ -320,8 +345,16 @@ RawScan read_pcd_raw(const std::string& path, const InputConfig& config) {
         fail_offset(path, h.data_offset + body.size(),
                     "expected " + std::to_string(csize) + " bytes of LZF data, found only " +
                         std::to_string(body.size() - 8) + " (file truncated?)");
+    if (need > std::uint64_t{csize} * kLzfMaxRatio)
+        fail_offset(path, h.data_offset,
+                    "expected at most " + std::to_string(kLzfMaxRatio) +
+                        " times the compressed size, found " + std::to_string(need) +
+                        " bytes declared for " + std::to_string(csize) +
+                        " bytes of LZF data (corrupt sizes)");
+    check_memory(path, "the uncompressed binary_compressed block", need);
     // Bytes after the LZF block are ignored: PCL's writer leaves padding there.
     std::vector<char> soa(need);
+    raw.points.resize(n);
     if (need > 0) {
         const unsigned got =
             lzf_decompress(body.data() + 8, csize, soa.data(), static_cast<unsigned>(need));

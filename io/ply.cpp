@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "io/memory_limit.hpp"
+
 namespace recur3d::io {
 namespace {
 
@@ -212,11 +214,23 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config) {
         xyz[a] = static_cast<std::size_t>(it - props.begin());
     }
 
+    // The vertex count against the bytes after the header, before anything is allocated: an
+    // ascii vertex takes at least 2 bytes per property ("0 0 0\n"), a binary one the sizes of
+    // its fixed properties and list counts. At most `most` vertices can follow; the parsers
+    // below say what is wrong with a file that claims more.
+    const std::size_t available = bytes.size() - lines.offset();
+    std::size_t least = 0;
+    for (const PlyProperty& p : vertex_it->properties)
+        least += format == PlyFormat::kAscii ? 2 : (p.is_list ? p.count_type.size : p.type.size);
+    const std::size_t most =
+        std::min(vertex_it->count,
+                 format == PlyFormat::kAscii ? (available + 1) / least : available / least);
+    check_point_memory(path, most);
     const double scale = unit_scale(config, 1.0);
     RawScan raw;
     raw.name = file_stem(path);
     raw.source = path;
-    raw.points.resize(vertex_it->count);
+    raw.points.reserve(most);
 
     if (format == PlyFormat::kAscii) {
         std::vector<double> values;
@@ -231,6 +245,7 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config) {
                             "' lines, found the end of the file after " + std::to_string(i));
                     tok = split_tokens(line);
                 } while (tok.empty());
+                if (e == vertex_index) raw.points.emplace_back(Eigen::Vector3d::Zero());
                 const std::size_t n = lines.line_number();
                 std::size_t t = 0;
                 for (std::size_t pi = 0; pi < el.properties.size(); ++pi) {
@@ -245,7 +260,7 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config) {
                         items = *c;
                         ++t;
                     }
-                    if (t + items > tok.size())
+                    if (items > tok.size() - t)
                         fail_line(path, n,
                                   "expected more values for element '" + el.name + "', found " +
                                       std::to_string(tok.size()));
@@ -302,6 +317,7 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config) {
             if ((end - pos) / std::max<std::size_t>(record, 1) < el.count && record > 0)
                 truncated((end - pos) / record);
             if (e == vertex_index) {
+                raw.points.resize(el.count);  // the bytes for them are there (checked above)
                 const PlyType* types[3];
                 for (int a = 0; a < 3; ++a) types[a] = &el.properties[xyz[a]].type;
                 for (std::size_t i = 0; i < el.count; ++i) {
@@ -314,16 +330,19 @@ RawScan read_ply_raw(const std::string& path, const InputConfig& config) {
             continue;
         }
         for (std::size_t i = 0; i < el.count; ++i) {
+            if (e == vertex_index) raw.points.emplace_back(Eigen::Vector3d::Zero());
             for (std::size_t pi = 0; pi < el.properties.size(); ++pi) {
                 const PlyProperty& p = el.properties[pi];
                 std::size_t items = 1;
                 if (p.is_list) {
                     if (end - pos < p.count_type.size) truncated(i);
                     const double c = load(bytes.data() + pos, p.count_type, big);
-                    if (c < 0)
+                    if (!(c >= 0))  // also NaN (a float count type)
                         fail_offset(
                             path, pos,
                             "expected a non-negative list count, found " + std::to_string(c));
+                    // More items than bytes left: truncated (and no cast of a huge double).
+                    if (c > static_cast<double>(end - pos)) truncated(i);
                     items = static_cast<std::size_t>(c);
                     pos += p.count_type.size;
                 }

@@ -5,11 +5,13 @@
 #include <zlib.h>
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "io/memory_limit.hpp"
 #include "stages/hash.hpp"
 
 namespace recur3d::io {
@@ -17,6 +19,17 @@ namespace {
 
 constexpr std::size_t kHeaderBytes = 12;
 constexpr std::size_t kSectionHeaderBytes = 16;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+// How many symbols (cells, instances, words) a range-coded stream of n bytes can hold at most:
+// a binary decision costs at least −log2(1 − 48/65536) ≈ 1/946 bit (codec/range_coder.hpp's
+// probability floor), so a byte codes at most ~7570 decisions, and every symbol takes at least
+// one (a further return of a pixel: its range step; an empty word: its count). The slack covers
+// the coder's 5-byte start and flush. Counts beyond this are damaged headers, refused before
+// the decoder reserves anything for them.
+constexpr std::uint64_t kMaxSymbolsPerByte = 7600;
+constexpr std::uint64_t kCoderSlack = 16;
 
 std::uint32_t crc32_of(std::span<const std::uint8_t> bytes) {
     uLong crc = crc32(0L, Z_NULL, 0);
@@ -198,6 +211,17 @@ void describe_scans(A& a, S& f) {
         a.f64(s.alpha_rad);
         a.f64(s.sigma_factor);
         a.varint(s.points);
+        if constexpr (A::kReading) {
+            // What the decoders compute with: a finite pose, α and σ factor in range.
+            if (!s.T_world_sensor.matrix().allFinite())
+                a.fail("scan '" + s.name + "': the sensor pose is not finite");
+            if (!(s.alpha_rad > 0.0 && s.alpha_rad <= 3.14159265358979323846))
+                a.fail("scan '" + s.name + "': alpha " + std::to_string(s.alpha_rad) +
+                       " rad is not in (0, pi]");
+            if (!(s.sigma_factor > 0.0 && std::isfinite(s.sigma_factor)))
+                a.fail("scan '" + s.name + "': sigma factor " + std::to_string(s.sigma_factor) +
+                       " is not a finite number > 0");
+        }
     }
 }
 
@@ -207,6 +231,12 @@ void describe_alphabet(A& a, S& al) {
     a.varint(al.hash);
     a.str(al.link);
     a.blob(al.bytes);
+    if constexpr (A::kReading) {
+        if (al.link.empty() && al.words > kMaxSymbolsPerByte * (al.bytes.size() + kCoderSlack))
+            a.fail(std::to_string(al.words) + " words in " + std::to_string(al.bytes.size()) +
+                   " bytes (a coded word takes more than 1/" + std::to_string(kMaxSymbolsPerByte) +
+                   " byte)");
+    }
 }
 
 template <class A, class S>
@@ -222,6 +252,14 @@ void describe_instances(A& a, S& f) {
     for (auto& inst : f.instances) {
         a.u32(inst.count);
         a.blob(inst.bytes);
+        if constexpr (A::kReading) {
+            if (inst.count > kMaxSymbolsPerByte * (inst.bytes.size() + kCoderSlack))
+                a.fail(std::to_string(inst.count) + " instances in " +
+                       std::to_string(inst.bytes.size()) +
+                       " bytes (a coded instance takes more "
+                       "than 1/" +
+                       std::to_string(kMaxSymbolsPerByte) + " byte)");
+        }
     }
 }
 
@@ -236,6 +274,28 @@ void describe_residual(A& a, S& f) {
         for (auto& b : r.bands) {
             a.u32(b.cells);
             a.blob(b.bytes);
+        }
+        if constexpr (A::kReading) {
+            const auto& g = r.grid;
+            // The grid's size before the decoder allocates rows of it: at most the 2^24 columns
+            // and 2^23 rows codec::make_grid ever makes (steps 0 when the residual is empty).
+            const bool empty =
+                g.azimuth_step_rad == 0.0 && g.elevation_step_rad == 0.0 && g.log_range_step == 0.0;
+            if (!(empty && r.bands.empty()) &&
+                !(g.azimuth_step_rad >= kTwoPi / (1 << 24) && g.azimuth_step_rad <= kTwoPi &&
+                  g.elevation_step_rad >= kPi / (1 << 23) && g.elevation_step_rad <= kPi &&
+                  g.log_range_step > 0.0 && g.log_range_step <= 10.0))
+                a.fail("a residual grid with steps " + std::to_string(g.azimuth_step_rad) + ", " +
+                       std::to_string(g.elevation_step_rad) + " rad and " +
+                       std::to_string(g.log_range_step) +
+                       " in log range (expected at most 2^24 columns, 2^23 rows, a log-range "
+                       "step in (0, 10])");
+            for (const auto& b : r.bands)
+                if (b.cells > kMaxSymbolsPerByte * (b.bytes.size() + kCoderSlack))
+                    a.fail("a band of " + std::to_string(b.cells) + " cells in " +
+                           std::to_string(b.bytes.size()) +
+                           " bytes (a range-coded cell takes more than 1/" +
+                           std::to_string(kMaxSymbolsPerByte) + " byte)");
         }
     }
 }
@@ -351,6 +411,12 @@ void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes
 }
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw std::runtime_error(path + (std::filesystem::exists(path, ec)
+                                             ? ": expected a regular file"
+                                             : ": no such file"));
+    check_memory(path, "the whole file read into memory", std::filesystem::file_size(path, ec));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open");
     std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
@@ -411,6 +477,15 @@ R3dFile parse_r3d(std::span<const std::uint8_t> bytes,
                                  ": section INST/RESI: " + std::to_string(f.instances.size()) +
                                  "/" + std::to_string(f.residual.size()) + " entries for " +
                                  std::to_string(f.scans.size()) + " scans");
+    // What decoding will hold at once: every cell (12 bytes) and its point (12 bytes), every
+    // instance (its pose, 136 bytes) with its placed word points counted when they are known.
+    std::uint64_t cells = 0, instances = 0;
+    for (const auto& r : f.residual) cells += r.cells();
+    for (const auto& i : f.instances) instances += i.count;
+    check_memory(name,
+                 "decoding " + std::to_string(cells) + " cells and " + std::to_string(instances) +
+                     " instances",
+                 cells * 24 + instances * 136);
     return f;
 }
 

@@ -16,6 +16,7 @@
 #include <system_error>
 #include <unordered_set>
 
+#include "io/memory_limit.hpp"
 #include "stages/alpha_estimation.hpp"
 
 namespace recur3d::io {
@@ -49,6 +50,9 @@ PointKey key_of(const Point3f& p) {
 }  // namespace
 
 Scan finish_scan(RawScan raw, const InputConfig& config) {
+    // Text readers learn the point count only by reading: what the rest of reading needs is
+    // checked here, before the kept copy and the duplicate filter are allocated.
+    check_point_memory(raw.source, raw.points.size());
     Scan scan;
     scan.name = std::move(raw.name);
     scan.source = std::move(raw.source);
@@ -129,16 +133,28 @@ Scan finish_scan(RawScan raw, const InputConfig& config) {
     return scan;
 }
 
+void check_point_memory(const std::string& path, std::uint64_t points) {
+    check_memory(path,
+                 "reading " + std::to_string(points) + " points (" +
+                     std::to_string(kBytesPerReadPoint) + " bytes each)",
+                 checked_mul(path + ": points x bytes per point", points, kBytesPerReadPoint));
+}
+
 std::string read_file_bytes(const std::string& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
         throw std::runtime_error(path + ": expected a file, found a folder");
+    // A FIFO or a device (a manifest may name any path) would block or never end.
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        throw std::runtime_error(path +
+                                 ": expected a regular file, found a device, FIFO or socket");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open file for reading");
     std::string bytes;
     in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();
     if (size < 0) throw std::runtime_error(path + ": cannot determine the file size");
+    check_memory(path, "the whole file read into memory", static_cast<std::uint64_t>(size));
     bytes.resize(static_cast<std::size_t>(size));
     in.seekg(0, std::ios::beg);
     in.read(bytes.data(), size);

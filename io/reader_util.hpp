@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -40,7 +41,16 @@ inline double unit_scale(const InputConfig& config, double format_default) {
     return config.unit_scale > 0.0 ? config.unit_scale : format_default;
 }
 
-/// The whole file as bytes; throws naming the file if it cannot be opened or read.
+/// Bytes a reader needs per point of a scan, an upper estimate: the raw point (3 doubles), the
+/// kept point (3 floats) and its entry in the duplicate filter's hash set.
+inline constexpr std::uint64_t kBytesPerReadPoint = 80;
+
+/// Refuses (MemoryLimitError, io/memory_limit.hpp) a scan of `points` points whose reading
+/// would need more than --max-memory, before anything is allocated for it.
+void check_point_memory(const std::string& path, std::uint64_t points);
+
+/// The whole file as bytes; throws naming the file if it cannot be opened or read, or if it is
+/// larger than --max-memory.
 std::string read_file_bytes(const std::string& path);
 
 /// Writes bytes to PATH.tmp, then renames it to PATH, so no half-written file is left behind.

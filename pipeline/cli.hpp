@@ -22,6 +22,9 @@ struct GlobalOptions {
     int threads = 0;       ///< worker threads; 0 = all cores
     bool quiet = false;    ///< logs only: no progress line, warnings and errors only
     bool verbose = false;  ///< debug logs
+    /// --max-memory: inputs whose declared or estimated size exceeds it are refused (e.g. "8G");
+    /// empty = the machine's RAM. main passes it to io::set_memory_limit.
+    std::string max_memory;
 };
 
 /// Options of the commands that take a config: --config FILE (repeatable, later files override

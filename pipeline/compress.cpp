@@ -29,7 +29,7 @@ std::string compact_config_text(const PipelineConfig& config) {
     std::string text;
     for (const auto& [key, value] : flatten(config)) {
         const auto it = std::find_if(defaults.begin(), defaults.end(),
-                                     [&](const auto& d) { return d.first == key; });
+                                     [&key = key](const auto& d) { return d.first == key; });
         if (it == defaults.end() || it->second != value) text += key + ": " + value + "\n";
     }
     return text;

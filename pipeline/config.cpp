@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -81,12 +82,23 @@ public:
         }
     }
 
+    /// Refuses keys this section does not know, keys that are not plain names and keys given
+    /// twice (yaml-cpp keeps both and reads the first: a later value would be ignored silently).
     void reject_unknown() const {
+        std::set<std::string> seen;
         for (const auto& kv : node_) {
-            const auto key = kv.first.as<std::string>();
+            if (!kv.first.IsScalar())
+                throw std::runtime_error("config " + origin_ +
+                                         ": expected a key name in section '" +
+                                         (prefix_.empty() ? std::string("(top)") : prefix_) +
+                                         "', found a list or map as a key");
+            const auto key = kv.first.Scalar();
             if (!known_.count(key))
                 throw std::runtime_error("unknown config key '" + prefix_ + key + "' in " +
                                          origin_);
+            if (!seen.insert(key).second)
+                throw std::runtime_error("config key '" + prefix_ + key + "' in " + origin_ +
+                                         ": given twice");
         }
     }
 
@@ -170,6 +182,16 @@ public:
         : prefix_(std::move(prefix)), origin_(origin) {}
     template <class T>
     void operator()(const char* key, T& value) {
+        if constexpr (std::is_floating_point_v<T>) {
+            // Every number of the config is finite: .inf and .nan parse as doubles, and a
+            // struct's range check (`x > 0`) lets inf through and NaN compares false everywhere.
+            if (!std::isfinite(value))
+                throw std::runtime_error("invalid config in " + origin_ + ": " + prefix_ + key +
+                                         " must be a finite number, found " +
+                                         (std::isnan(value) ? "nan"
+                                          : value > 0       ? "inf"
+                                                            : "-inf"));
+        }
         if constexpr (Section<T, Validator>) {
             Validator sub(prefix_ + key + ".", origin_);
             value.visit(sub);

@@ -14,7 +14,11 @@
 namespace recur3d::pipeline {
 
 PipelineConfig model_config(const io::ModelFile& model, const std::string& path) {
-    return parse_config(model.config_yaml, path + " (config attribute)");
+    // A model file from elsewhere is as untrusted as a config file: the same checks apply.
+    const std::string origin = path + " (config attribute)";
+    PipelineConfig config = parse_config(model.config_yaml, origin);
+    validate(config, origin);
+    return config;
 }
 
 Evaluation evaluate_model(const io::ModelFile& model,

@@ -59,9 +59,34 @@ std::vector<std::uint32_t> candidate_sequence(const PipelineConfig& config,
                      features.size(), config.learning.min_candidate_support);
     std::vector<std::uint32_t> sequence =
         draw_candidate_sequence(config.seed, static_cast<std::uint32_t>(eligible.size()),
-                                static_cast<std::uint32_t>(config.learning.max_candidates));
+                                static_cast<std::uint32_t>(std::min<std::size_t>(
+                                    config.learning.max_candidates, 0xFFFFFFFFU)));
     for (std::uint32_t& c : sequence) c = eligible[c];
     return sequence;
+}
+
+// A checkpoint comes from disk: its counters and feature indices are checked against this run's
+// candidate sequence and features before the learner replays them or the loop indexes with them.
+void check_resume_state(const io::Checkpoint& c,
+                        const std::string& path,
+                        std::size_t sequence_size,
+                        std::size_t feature_count) {
+    std::vector<bool> seen(feature_count, false);
+    for (const std::uint32_t f : c.accepted_features) {
+        if (f >= feature_count)
+            throw std::runtime_error(path + ": checkpoint accepts feature " + std::to_string(f) +
+                                     ", but the data has " + std::to_string(feature_count) +
+                                     " features; refusing to resume");
+        if (seen[f])
+            throw std::runtime_error(path + ": checkpoint accepts feature " + std::to_string(f) +
+                                     " twice; refusing to resume");
+        seen[f] = true;
+    }
+    if (c.progress.candidates_done > sequence_size)
+        throw std::runtime_error(path + ": checkpoint claims " +
+                                 std::to_string(c.progress.candidates_done) +
+                                 " candidates done, but this run draws " +
+                                 std::to_string(sequence_size) + "; refusing to resume");
 }
 
 }  // namespace
@@ -84,6 +109,8 @@ LearningSession::LearningSession(AlphabetLearner& learner,
       on_round_(std::move(on_round)),
       checkpoints_(checkpoints) {
     if (checkpoints.resume != nullptr) {
+        check_resume_state(*checkpoints.resume, checkpoints.path, sequence_.size(),
+                           learner.features().size());
         // Replaying the accepted words rebuilds the learner's state exactly (the learner is
         // deterministic); the draws continue where the checkpoint stopped.
         for (std::uint32_t f : checkpoints.resume->accepted_features) learner_.accept(f);

@@ -6,10 +6,72 @@
 #include <tbb/info.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdlib>
 #include <memory>
+#include <new>
+#include <string>
 
+#include "io/memory_limit.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/learning_session.hpp"
+
+namespace {
+
+// The size of the last allocation that failed, recorded by the operator new below, so the error
+// can say what was asked for (0 = none recorded).
+std::atomic<std::size_t> g_failed_allocation{0};
+
+std::string failed_allocation_text() {
+    const std::size_t n = g_failed_allocation.load();
+    if (n == 0) return "";
+    return ": allocating " + std::to_string(n) + " bytes (" + recur3d::io::format_bytes(n) +
+           ") failed";
+}
+
+// "recur3d learn --input X --out Y": the inputs the failed command was given.
+std::string command_line(int argc, char** argv) {
+    std::string s = "recur3d";
+    for (int i = 1; i < argc; ++i) s += std::string(" ") + argv[i];
+    return s;
+}
+
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RECUR3D_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define RECUR3D_SANITIZED 1
+#endif
+#endif
+#ifndef RECUR3D_SANITIZED
+// Replaces the global operator new of this program only to remember the size of a failed
+// allocation (the sanitizers bring their own and are left alone). Same semantics otherwise:
+// the new-handler loop, then std::bad_alloc. Every other form of new forwards to this one.
+void* operator new(std::size_t n) {
+    if (n == 0) n = 1;
+    for (;;) {
+        if (void* p = std::malloc(n)) return p;
+        if (const std::new_handler h = std::get_new_handler()) {
+            h();
+        } else {
+            g_failed_allocation.store(n);
+            throw std::bad_alloc();
+        }
+    }
+}
+// GCC pairs the free below with the malloc above only after inlining, and warns without cause.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
 
 int main(int argc, char** argv) {
     using namespace recur3d::pipeline;
@@ -21,6 +83,10 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     auto* quiet = app.add_flag("--quiet,-q", global.quiet, "logs only, warnings and errors");
     app.add_flag("--verbose,-v", global.verbose, "debug logs")->excludes(quiet);
+    app.add_option("--max-memory", global.max_memory,
+                   "refuse inputs that declare or need more memory than this, e.g. 8G, 512M "
+                   "(default: the machine's RAM)")
+        ->type_name("SIZE");
     app.set_version_flag("--version", std::string("recur3d ") + RECUR3D_VERSION_STRING);
 
     Action action;
@@ -45,6 +111,18 @@ int main(int argc, char** argv) {
     spdlog::set_level(global.quiet ? spdlog::level::warn
                                    : (global.verbose ? spdlog::level::debug : spdlog::level::info));
 
+    if (!global.max_memory.empty()) {
+        const auto bytes = recur3d::io::parse_byte_size(global.max_memory);
+        if (!bytes || *bytes == 0) {
+            spdlog::error("--max-memory: expected a size such as 8G, 512M or 1048576, found '{}'",
+                          global.max_memory);
+            return 2;
+        }
+        recur3d::io::set_memory_limit(*bytes);
+    }
+    spdlog::debug("memory limit {} ({})", recur3d::io::memory_limit(),
+                  recur3d::io::format_bytes(recur3d::io::memory_limit()));
+
     // The only place that limits the thread count of the whole process (STYLE.md).
     const int threads = global.threads > 0 ? global.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
@@ -57,6 +135,19 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
         spdlog::error("{}", e.what());
         return 2;
+    } catch (const std::bad_alloc&) {
+        // Readers check what a file declares against --max-memory first; this is what is left:
+        // an estimate that fell short, or a machine with less free memory than RAM.
+        spdlog::error(
+            "{}: out of memory{} (std::bad_alloc); the input is too large for this "
+            "machine's free memory (--max-memory {})",
+            command_line(argc, argv), failed_allocation_text(),
+            recur3d::io::format_bytes(recur3d::io::memory_limit()));
+        return 1;
+    } catch (const std::length_error& e) {
+        spdlog::error("{}: a size beyond what this machine can address was asked for{} ({})",
+                      command_line(argc, argv), failed_allocation_text(), e.what());
+        return 1;
     } catch (const std::exception& e) {
         spdlog::error("{}", e.what());
         return 1;

@@ -32,9 +32,10 @@ RangeImage::RangeImage(const Scan& scan, const RangeImageConfig& config)
     : T_sensor_world_(scan.T_world_sensor.inverse()),
       alpha_h_(scan.alpha_h_rad),
       alpha_v_(scan.alpha_v_rad) {
-    if (!(alpha_h_ > 0.0) || !(alpha_v_ > 0.0))
+    if (!(alpha_h_ > 0.0 && std::isfinite(alpha_h_)) ||
+        !(alpha_v_ > 0.0 && std::isfinite(alpha_v_)))
         throw std::invalid_argument("range image of scan '" + scan.name +
-                                    "' needs alpha_h_rad and alpha_v_rad > 0");
+                                    "' needs finite alpha_h_rad and alpha_v_rad > 0");
     const std::size_t n = scan.points.size();
     std::vector<Angles> angles(n);
     double el_min = std::numbers::pi;
@@ -48,22 +49,27 @@ RangeImage::RangeImage(const Scan& scan, const RangeImageConfig& config)
     }
     if (el_min > el_max) el_min = el_max = 0.0;  // no point with a range: one empty row
 
-    // Coarsen both axes alike when the image would exceed the pixel budget.
+    // Coarsen both axes alike when the image would exceed the pixel budget. The sizes are
+    // worked out in double: a tiny α (1e-9°) gives more columns than an int holds, and the
+    // cast must come only after coarsening has brought them within the budget.
+    double width = 0.0, height = 0.0;
     auto layout = [&] {
-        width_ = std::max(1, static_cast<int>(std::ceil(kTwoPi / alpha_h_ - 1e-9)));
+        width = std::max(1.0, std::ceil(kTwoPi / alpha_h_ - 1e-9));
         elevation_min_ = std::floor(el_min / alpha_v_) * alpha_v_;
-        height_ = static_cast<int>(std::floor((el_max - elevation_min_) / alpha_v_)) + 1;
+        height = std::floor((el_max - elevation_min_) / alpha_v_) + 1.0;
     };
     layout();
-    while (static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) >
-           config.max_pixels) {
-        const double f = std::sqrt(static_cast<double>(width_) * height_ /
-                                   static_cast<double>(config.max_pixels)) *
-                         1.01;
+    // Sides stay below 2^30 too, so that they fit an int whatever max_pixels allows.
+    const double budget = std::min(static_cast<double>(config.max_pixels), 0x1p30);
+    // Each pass shrinks the pixel count by at least 1.01²; a few passes reach any budget.
+    while (width * height > budget) {
+        const double f = std::sqrt(width * height / budget) * 1.01;
         alpha_h_ *= f;
         alpha_v_ *= f;
         layout();
     }
+    width_ = static_cast<int>(width);
+    height_ = static_cast<int>(height);
 
     const std::size_t pixels = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
     range_.assign(pixels, std::numeric_limits<float>::infinity());

@@ -22,6 +22,8 @@ foreach(source ${RECUR3D_TEST_SOURCES})
     add_dependencies(${name} recur3d)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+# The hostile-input tests write malformed HDF5 files with the C API.
+target_link_libraries(hostile_input_test PRIVATE hdf5::hdf5)
 
 if(RECUR3D_BUILD_BENCHMARKS)
     find_package(benchmark REQUIRED)
@@ -33,4 +35,8 @@ if(RECUR3D_BUILD_BENCHMARKS)
         target_compile_definitions(${name} PRIVATE RECUR3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
         recur3d_set_target_properties(${name})
     endforeach()
+endif()
+
+if(RECUR3D_FUZZ)
+    add_subdirectory(fuzz)
 endif()

@@ -64,6 +64,7 @@ io::ModelFile small_model() {
         inst.word = w;
         m.model.instances.push_back(inst);
     }
+    m.epsilon_m = 0.01;  // read_model_file refuses an ε that is not a length > 0
     m.history.push_back(RoundRecord{0, 0, 0, 100.0, -40.0, 0, 0, 0, -1, 0});
     m.history.push_back(RoundRecord{1, 5, 1, 80.0, -30.0, 3, 4, 50, 7, 0});
     m.history.push_back(RoundRecord{2, 9, 1, 80.0, -30.0, 3, 4, 50, -1, 1});
