@@ -10,6 +10,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RECUR3D_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
 option(RECUR3D_WERROR "Treat warnings as errors (CI)" OFF)
+option(RECUR3D_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies ASan+UBSan)" OFF)
+set(RECUR3D_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, e.g. address,undefined or thread (a separate build dir)")
 
 include(CTest)
 
@@ -22,6 +25,26 @@ find_package(CLI11 REQUIRED)                 # CLI11::CLI11
 find_package(yaml-cpp REQUIRED)              # plain `yaml-cpp` target in 0.7
 find_package(liblzf REQUIRED)                # liblzf::liblzf
 find_package(ZLIB REQUIRED)                  # ZLIB::ZLIB
+
+# Sanitizers (after find_package, whose test compiles must not see them). UBSan stops at the
+# first report, so undefined behaviour fails a test instead of printing a line.
+if(RECUR3D_FUZZ AND NOT RECUR3D_SANITIZE)
+    set(RECUR3D_SANITIZE "address,undefined")
+endif()
+if(RECUR3D_SANITIZE)
+    add_compile_options(-fsanitize=${RECUR3D_SANITIZE} -fno-omit-frame-pointer -g)
+    add_link_options(-fsanitize=${RECUR3D_SANITIZE})
+    if(RECUR3D_SANITIZE MATCHES "undefined")
+        add_compile_options(-fno-sanitize-recover=undefined)
+    endif()
+endif()
+if(RECUR3D_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        message(FATAL_ERROR "RECUR3D_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+    endif()
+    # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # One place for the warning flags of our own targets.
 function(recur3d_set_target_properties target)
