@@ -10,6 +10,7 @@ packages=(
     build-essential cmake pkg-config clang-format
     libtbb-dev libeigen3-dev libnanoflann-dev libhdf5-dev libspdlog-dev libcli11-dev
     libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev liblzf-dev zlib1g-dev
+    clang-14 libclang-rt-14-dev
     python3 python3-numpy python3-matplotlib python3-h5py draco
 )
 missing=()

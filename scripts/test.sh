@@ -11,3 +11,7 @@ if ! git ls-files -z '*.cpp' '*.hpp' | xargs -0 clang-format --dry-run --Werror;
     exit 1
 fi
 ctest --test-dir build --output-on-failure --timeout 300 -j "$(nproc)"
+# Hostile input (issue 14): ASan+UBSan unit tests, a short fuzz pass, TSan graph tests.
+if [ "${RECUR3D_SANITIZERS:-1}" != 0 ]; then
+    bash scripts/sanitize.sh
+fi

@@ -12,6 +12,7 @@
 #include <hdf5.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -300,7 +301,11 @@ void replace_dataset(hid_t file, const std::string& path, FuzzedDataProvider& in
     const hid_t space = H5Screate_simple(rank, dims.data(), nullptr);
     const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (declared_only && rank > 0) {
+        // Chunks of up to 1024 rows: 1-element chunks make HDF5 itself (deflating each one when
+        // poke_dataset writes) take seconds, which is the harness's time, not the readers'.
         std::vector<hsize_t> chunk(dims.size(), 1);
+        for (std::size_t i = 0; i < dims.size(); ++i)
+            chunk[i] = std::clamp<hsize_t>(dims[i], 1, i == 0 ? 1024 : 20);
         H5Pset_chunk(dcpl, rank, chunk.data());
         if (in.ConsumeBool()) H5Pset_deflate(dcpl, 1);
     }
@@ -327,7 +332,7 @@ void poke_dataset(hid_t file, const std::string& path, FuzzedDataProvider& in) {
     const hid_t space = H5Dget_space(d);
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     const std::size_t bytes = static_cast<std::size_t>(n) * H5Tget_size(type);
-    if (n > 0 && bytes <= (1U << 20)) {
+    if (n > 0 && bytes <= (1U << 16)) {
         std::vector<std::uint8_t> v(bytes);
         H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
         const auto count = in.ConsumeIntegralInRange<std::size_t>(1, 16);
