@@ -50,6 +50,11 @@ endif()
 function(recur3d_set_target_properties target)
     target_compile_features(${target} PUBLIC cxx_std_20)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wconversion -Wshadow)
+    if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        # GCC's -Wconversion leaves signedness alone in C++, clang's includes -Wsign-conversion:
+        # the sanitizer builds (clang) keep the warning set the Release build (GCC) enforces.
+        target_compile_options(${target} PRIVATE -Wno-sign-conversion)
+    endif()
     # No fused multiply-add contraction: decoded points must be the same bits on every machine
     # (x86-64 without -march has no FMA, so this changes nothing there).
     target_compile_options(${target} PRIVATE -ffp-contract=off)
