@@ -168,6 +168,10 @@ Dataset load_experiment_input(const ExperimentInput& input,
         spdlog::info("{}: using the first {} scans", input.source, input.max_scans);
     }
     if (data.scans.empty()) throw std::runtime_error("input " + input.source + ": no scans");
+    if (data.total_points() == 0)
+        throw std::runtime_error("input " + input.source +
+                                 ": no points (every scan is empty, or the input section's gates "
+                                 "dropped them all)");
     if (data_path != nullptr) *data_path = path;
     return data;
 }

@@ -39,6 +39,12 @@ struct ModelCommandOptions {
 Dataset load_input(const std::string& path, const PipelineConfig& config) {
     Dataset data = io::read_dataset(path, config.input);
     spdlog::info("read {}: {} scans, {} points", path, data.scans.size(), data.total_points());
+    // Refused here, naming the input, rather than deep in the learner (issue 14).
+    if (data.scans.empty()) throw std::runtime_error(path + ": no scans");
+    if (data.total_points() == 0)
+        throw std::runtime_error(
+            path +
+            ": no points (every scan is empty, or the input section's gates dropped them all)");
     return data;
 }
 

@@ -263,7 +263,8 @@ TEST(HostileInput, LearnOnADataSetWithoutScansOrPointsIsAnError) {
                                     (dir / "a.h5").string(),
                                 log),
               1);
-    EXPECT_TRUE(contains(test::file_bytes(log), "no scans")) << test::file_bytes(log);
+    EXPECT_TRUE(contains(test::file_bytes(log), (dir / "none.h5").string() + ": no scans"))
+        << test::file_bytes(log);
     EXPECT_FALSE(fs::exists(dir / "a.h5"));
 
     // Scans without points: setup (a flow-graph node) throws; the error reaches main cleanly.
@@ -281,6 +282,7 @@ TEST(HostileInput, LearnOnADataSetWithoutScansOrPointsIsAnError) {
                                 log),
               1);
     const std::string text = test::file_bytes(log);
+    EXPECT_TRUE(contains(text, (dir / "empty.h5").string() + ": no points")) << text;
     EXPECT_FALSE(contains(text, "terminate")) << text;
     EXPECT_FALSE(fs::exists(dir / "b.h5"));
 }
