@@ -85,6 +85,10 @@ void add_common_options(CLI::App& app, GlobalOptions& global) {
     auto* quiet =
         app.add_flag("--quiet,-q", global.quiet, "warnings and errors only, no progress line");
     app.add_flag("--verbose,-v", global.verbose, "debug logs")->excludes(quiet);
+    app.add_option("--max-memory", global.max_memory,
+                   "refuse inputs that declare or need more memory than this, e.g. 8G, 512M "
+                   "(default: the machine's RAM)")
+        ->type_name("SIZE");
 }
 
 void show_defaults(CLI::App& app) {

@@ -156,7 +156,7 @@ std::string compact_config_text(const PipelineConfig& config) {
     for (const auto& [key, value] : flatten(config)) {
         if (key.starts_with("run.")) continue;  // how the run was scheduled, not what it made
         const auto it = std::find_if(defaults.begin(), defaults.end(),
-                                     [&](const auto& d) { return d.first == key; });
+                                     [&key = key](const auto& d) { return d.first == key; });
         if (it == defaults.end() || it->second != value) text += key + ": " + value + "\n";
     }
     return text;

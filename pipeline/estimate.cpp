@@ -3,12 +3,12 @@
 #include "pipeline/estimate.hpp"
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "io/memory_limit.hpp"
 #include "pipeline/progress.hpp"
 
 namespace recur3d::pipeline {
@@ -53,26 +53,20 @@ RunEstimate estimate_learning(std::size_t points, unsigned threads) {
     return e;
 }
 
-std::uint64_t machine_memory_bytes() {
-    const long pages = ::sysconf(_SC_PHYS_PAGES);
-    const long page = ::sysconf(_SC_PAGE_SIZE);
-    if (pages <= 0 || page <= 0) return 0;
-    return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
-}
-
 void check_estimate(const RunEstimate& e,
                     const std::string& what,
                     const std::string& input,
                     const std::string& remedy) {
-    const std::uint64_t machine = machine_memory_bytes();
-    spdlog::info("{} {}: about {} points, estimated {} and {:.0f} MiB peak (machine: {:.0f} MiB)",
-                 what, input, e.points, Progress::format_duration(e.seconds), mib(e.peak_bytes),
-                 mib(machine));
-    if (machine > 0 && e.peak_bytes > machine)
-        throw std::runtime_error(
-            fmt::format("{} {}: about {} points need an estimated {:.0f} MiB, more than this "
-                        "machine's {:.0f} MiB; {}",
-                        what, input, e.points, mib(e.peak_bytes), mib(machine), remedy));
+    // --max-memory, by default the machine's RAM (io/memory_limit).
+    const std::uint64_t limit = io::memory_limit();
+    spdlog::info("{} {}: about {} points, estimated {} and {:.0f} MiB peak (limit: {})", what,
+                 input, e.points, Progress::format_duration(e.seconds), mib(e.peak_bytes),
+                 io::format_bytes(limit));
+    if (e.peak_bytes > limit)
+        throw io::MemoryLimitError(
+            fmt::format("{} {}: about {} points need an estimated {:.0f} MiB, more than "
+                        "--max-memory {} (default: the machine's RAM); {}",
+                        what, input, e.points, mib(e.peak_bytes), io::format_bytes(limit), remedy));
 }
 
 }  // namespace recur3d::pipeline

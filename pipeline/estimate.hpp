@@ -29,12 +29,9 @@ RunEstimate estimate_streaming(std::size_t scans,
 /// the learner keeps about 9 KB a point (features, range images, neighbour sums).
 RunEstimate estimate_learning(std::size_t points, unsigned threads);
 
-/// Total physical memory of the machine in bytes; 0 if unknown.
-std::uint64_t machine_memory_bytes();
-
-/// Logs the estimate ("WHAT: about N points, ~T, peak ~M") and throws std::runtime_error naming
-/// the input, the estimate, the machine's memory and `remedy` (the setting to change) if the
-/// peak exceeds the machine's memory.
+/// Logs the estimate ("WHAT: about N points, ~T, peak ~M") and throws io::MemoryLimitError naming
+/// the input, the estimate, the limit and `remedy` (the setting to change) if the peak exceeds
+/// io::memory_limit() (--max-memory, by default the machine's RAM).
 void check_estimate(const RunEstimate& estimate,
                     const std::string& what,
                     const std::string& input,
