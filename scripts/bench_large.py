@@ -85,7 +85,7 @@ def main():
                 rsss.append(rss)
                 info = json.loads(stdout)
             dec = os.path.join(tmp, "x.h5")
-            subprocess.run([exe, "--quiet", "decompress", "--in", out, "--out", dec], check=True)
+            subprocess.run([exe, "--quiet", "decompress", out, "--out", dec], check=True)
             m = json.loads(subprocess.run(
                 [exe, "--quiet", "measure", "--input", src, "--decoded", dec, "--bytes",
                  str(info["bytes"]), "--json"] + set_args,
