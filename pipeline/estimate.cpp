@@ -18,8 +18,8 @@ namespace {
 // (scripts/bench_large.sh; docs/performance.md has the runs they come from).
 constexpr double kBaseBytes = 40.0e6;           // binary, TBB, HDF5, the output being built
 constexpr double kScanBytesPerPoint = 400.0;    // a scan in flight: points, σ, cells, rate control
-constexpr double kDecodedBytesPerPoint = 25.0;  // a data point's share of the decoded index
-constexpr double kStreamPointsPerSecond = 60.0e3;  // one thread, the serial encoder included
+constexpr double kDecodedBytesPerPoint = 20.0;  // a data point's share of the decoded index
+constexpr double kStreamPointsPerSecond = 450.0e3;  // one thread, the serial encoder included
 constexpr double kLearnBytesPerPoint = 9.2e3;      // 15.4 GB for corridor_31's 1.67 M points
 constexpr double kLearnPointsPerSecond = 1.1e3;    // 26 min for corridor_31 on one core
 
@@ -37,8 +37,9 @@ RunEstimate estimate_streaming(std::size_t scans,
     e.peak_bytes = static_cast<std::uint64_t>(
         kBaseBytes + window * static_cast<double>(points_per_scan) * kScanBytesPerPoint +
         static_cast<double>(e.points) * kDecodedBytesPerPoint);
-    // The coder's loops use both cores; the scan-to-scan order keeps part of it serial.
-    const double speedup = 1.0 + 0.5 * (std::max(threads, 1U) - 1);
+    // The coder's loops use both cores; the scan-to-scan order keeps part of it serial (1.7× on
+    // two cores, results/large).
+    const double speedup = 1.0 + 0.7 * (std::max(threads, 1U) - 1);
     e.seconds = static_cast<double>(e.points) / (kStreamPointsPerSecond * speedup);
     return e;
 }

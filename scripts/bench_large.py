@@ -95,8 +95,9 @@ def main():
                 "wall_s_median": statistics.median(walls), "wall_s_runs": walls,
                 "peak_rss_mib_median": statistics.median(rsss) / 2**20,
                 "bytes": info["bytes"], "rate_pct": 100.0 * info["rate"],
-                "inliers_sigma_pct": 100.0 * m["inliers_sigma"],
-                "outliers_sigma_pct": 100.0 * m["outliers_sigma"],
+                "inliers_sigma_pct": 100.0 * m["inliers"],
+                "outliers_sigma_pct": 100.0 * m["outliers"],
+                "outliers_2sigma_pct": 100.0 * m["outliers_2sigma"],
             })
             log(f"  {rows[-1]}")
         stage = tempfile.mkdtemp(dir=os.path.dirname(a.out) or ".")
@@ -119,12 +120,14 @@ def main():
                     "Wall time and peak RSS from `/usr/bin/time -v`, medians of the runs; inliers "
                     "and outliers (at σ) of the decoded file by `recur3d measure`.\n\n")
             f.write("| case | threads | points | wall s (median) | runs | peak RSS MiB | bytes | "
-                    "rate % | inliers σ % | outliers σ % |\n|---|---|---|---|---|---|---|---|---|---|\n")
+                    "rate % | inliers σ % | outliers σ % | outliers 2σ % |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n")
             for r in rows:
                 f.write(f"| {r['case']} | {r['threads']} | {r['points']:,} | {r['wall_s_median']:.1f} | "
                         f"{', '.join(f'{x:.1f}' for x in r['wall_s_runs'])} | "
                         f"{r['peak_rss_mib_median']:.0f} | {r['bytes']:,} | {r['rate_pct']:.2f} | "
-                        f"{r['inliers_sigma_pct']:.2f} | {r['outliers_sigma_pct']:.2f} |\n")
+                        f"{r['inliers_sigma_pct']:.2f} | {r['outliers_sigma_pct']:.2f} | "
+                        f"{r['outliers_2sigma_pct']:.2f} |\n")
             f.write("\n1 → 2 threads (median wall time ratio): " +
                     ", ".join(f"{p} {s:.2f}×" for p, s in speed.items()) + "\n")
         if os.path.isdir(a.out):
