@@ -97,7 +97,9 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         if (source.size() > 0)  // the first scan stands for the others
             check_estimate(estimate_streaming(source.size(), source.read(0).points.size(),
                                               config.run.scans_in_flight, threads()),
-                           "compress", o.input, "set run.scans_in_flight lower");
+                           "compress", o.input,
+                           "compress fewer scans at once (--set input.max_scans=N) or set "
+                           "run.scans_in_flight lower");
         outcome = compress_streaming(source, config, request);
     } else {
         const Dataset data = io::read_dataset(o.input, config.input);

@@ -15,13 +15,13 @@ namespace recur3d::pipeline {
 namespace {
 
 // The costs, measured with /usr/bin/time -v on corridor_31, campus_360 and building_100
-// (scripts/bench_large.sh; docs/performance.md has the runs they come from).
+// (scripts/bench_large.py, results/large; docs/performance.md has the memory model).
 constexpr double kBaseBytes = 40.0e6;           // binary, TBB, HDF5, the output being built
-constexpr double kScanBytesPerPoint = 400.0;    // a scan in flight: points, σ, cells, rate control
+constexpr double kScanBytesPerPoint = 100.0;    // a scan in flight: points, σ, cells, rate control
 constexpr double kDecodedBytesPerPoint = 20.0;  // a data point's share of the decoded index
 constexpr double kStreamPointsPerSecond = 450.0e3;  // one thread, the serial encoder included
-constexpr double kLearnBytesPerPoint = 9.2e3;      // 15.4 GB for corridor_31's 1.67 M points
-constexpr double kLearnPointsPerSecond = 1.1e3;    // 26 min for corridor_31 on one core
+constexpr double kLearnBytesPerPoint = 9.2e3;       // 15.4 GB for corridor_31's 1.67 M points
+constexpr double kLearnPointsPerSecond = 1.1e3;     // 26 min for corridor_31 on one core
 
 double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
 

@@ -36,6 +36,28 @@ protected:
 };
 fs::path CompressCommand::dir_;
 
+// The estimate before a run: above --max-memory the run is refused at once, with the estimate,
+// the limit and the settings to change, and nothing is written.
+TEST_F(CompressCommand, EstimateAboveTheMemoryLimitIsRefusedBeforeWork) {
+    const fs::path scene = dir_ / "scene.h5";
+    const fs::path out = dir_ / "refused.r3d";
+    const fs::path log = dir_ / "refused.log";
+    EXPECT_EQ(
+        test::run_recur3d(
+            "compress --max-memory 1M --input " + scene.string() + " --out " + out.string(), log),
+        1);
+    const std::string text = test::file_bytes(log);
+    EXPECT_NE(text.find("more than --max-memory 1.00 MiB"), std::string::npos) << text;
+    EXPECT_NE(text.find("input.max_scans"), std::string::npos) << text;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
+    // Within the limit the same command runs.
+    EXPECT_EQ(test::run_recur3d("compress --max-memory 4G --input " + scene.string() + " --out " +
+                                out.string()),
+              0);
+    EXPECT_TRUE(fs::exists(out));
+}
+
 TEST_F(CompressCommand, RoundTripMeetsTheTargetAndIsThreadIndependent) {
     const fs::path scene = dir_ / "scene.h5";
     const fs::path a = dir_ / "a.r3d", b = dir_ / "b.r3d";
