@@ -2,12 +2,13 @@
 # SPDX-FileCopyrightText: 2026 recur3d authors
 # SPDX-License-Identifier: MIT
 """Writes the seed corpora of tests/fuzz/corpus/NAME (one folder per fuzz target), kept small:
-the first points of the real scans (../shared/data/real) in every encoding each reader knows,
+a small synthetic scan (points on a spherical grid, so the seeds hold no real data: real scans
+stay in ../shared/data) in every encoding each reader knows,
 the test fixtures' configs and manifests, and, with --recur3d BIN, HDF5 data sets, features
 files, models, checkpoints and compact files written by recur3d itself from a tiny simulated
 scene. Deterministic; run it again after a format changes.
 
-Usage: scripts/make_fuzz_corpus.py [--real DIR] [--recur3d build/recur3d]
+Usage: scripts/make_fuzz_corpus.py [--recur3d build/recur3d]
 """
 import argparse
 import math
@@ -41,18 +42,14 @@ def lzf_literal(data):
     return bytes(out)
 
 
-def read_pcd_points(path, n):
-    """The first n points of a binary or binary_compressed x y z float PCD (the real scans)."""
-    with open(path, "rb") as f:
-        raw = f.read()
-    end = raw.index(b"\nDATA ") + 1
-    end = raw.index(b"\n", end) + 1
-    header = raw[:end].decode()
-    body = raw[end:]
-    total = int([l for l in header.splitlines() if l.startswith("POINTS")][0].split()[1])
-    if "binary_compressed" in header:
-        raise ValueError("use the derived binary file")
-    return [struct.unpack_from("<3f", body, 12 * i) for i in range(min(n, total))]
+def grid_points(n):
+    """n points of a synthetic scan: a sphere of radius 5 m sampled 1° x 2° from the origin."""
+    pts = []
+    for i in range(n):
+        az, el = math.radians(i % 20), math.radians(2 * (i // 20) - 10)
+        pts.append((5.0 * math.cos(el) * math.cos(az), 5.0 * math.cos(el) * math.sin(az),
+                    5.0 * math.sin(el)))
+    return pts
 
 
 def pcd_header(fields, sizes, types, counts, n, data, viewpoint="0 0 0 1 0 0 0"):
@@ -102,26 +99,23 @@ def ply_seeds(pts):
         put("ply", fmt + ".ply", head.format(fmt=fmt).encode() + body)
 
 
-def text_seeds(real, pts):
+def text_seeds(pts):
     put("xyz", "points.xyz", "".join(f"{x:.5g} {y:.5g} {z:.5g}\n" for x, y, z in pts))
     put("xyz", "comma_intensity.xyz", "# x, y, z, intensity\n" +
         "".join(f"{x:.4f},{y:.4f},{z:.4f},{i}\n" for i, (x, y, z) in enumerate(pts[:20])))
-    t = os.path.join(real, "3dtk_example_scans")
-    with open(os.path.join(t, "scan000.3d")) as f:
-        lines = f.readlines()
-    put("scan3d", "scan000.3d", "".join(lines[:60]))
+    # 3DTK: "x y z" lines in centimetres, left-handed (y up), as scanNNN.3d holds them.
+    lines = [f"{100 * x:.4g} {100 * z:.4g} {100 * y:.4g}\n" for x, y, z in grid_points(60)]
+    put("scan3d", "grid.3d", "".join(lines))
     put("scan3d", "with_reflectance.3d", "".join(l.rstrip("\n") + " 0.5\n" for l in lines[1:30]))
-    for i in range(3):
-        put("scan3d_pose", f"scan00{i}.pose", open(os.path.join(t, f"scan00{i}.pose")).read())
-        put("scan3d_frames", f"scan00{i}.frames", open(os.path.join(t, f"scan00{i}.frames")).read())
+    put("scan3d_pose", "identity.pose", "0 0 0\n-0 0 -0\n")
     put("scan3d_pose", "rotated.pose", "1.5 -2 300\n10 45 -90\n")
+    put("scan3d_frames", "identity.frames", "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 2\n" * 2)
     put("scan3d_frames", "rotated.frames",
         "0 1 0 0 -1 0 0 0 0 0 1 0 5 6 7 1 2\n1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n")
-    k = os.path.join(real, "kitti_hdl64_patchwork", "000000.bin")
-    with open(k, "rb") as f:
-        kitti = f.read(16 * 200)
-    put("kitti_bin", "000000.bin", kitti)
-    put("scan_features", "000000.bin", kitti)
+    # KITTI: x y z reflectance as little-endian float32.
+    kitti = b"".join(struct.pack("<4f", x, y, z, 0.25) for x, y, z in grid_points(200))
+    put("kitti_bin", "grid.bin", kitti)
+    put("scan_features", "grid.bin", kitti)
     # A dense ring, so that interest points and descriptors are reached at α = 1°.
     ring = b"".join(struct.pack("<4f", 5.0 * math.cos(a / 57.3),
                                 5.0 * math.sin(a / 57.3), h * 0.1, 0.0)
@@ -183,14 +177,12 @@ def h5_seeds(recur3d):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--real", default=os.path.join(ROOT, "..", "shared", "data", "real"))
     ap.add_argument("--recur3d", default=None, help="build/recur3d: also write the HDF5 seeds")
     args = ap.parse_args()
-    pts = read_pcd_points(os.path.join(args.real, "pcl_room_scans", "derived",
-                                       "room_scan1_binary.pcd"), 40)
+    pts = grid_points(40)
     pcd_seeds(pts)
     ply_seeds(pts)
-    text_seeds(args.real, pts)
+    text_seeds(pts)
     config_seeds()
     put("codec", "zeros", bytes(64))
     put("codec", "ramp", bytes(range(256)))

@@ -11,6 +11,7 @@ input:
   alpha_v_deg: 0.0
   drop_duplicates: true
   pose: "pose"
+  max_scans: 0
 features:
   delta_m: 0.1
   range_image:
@@ -83,6 +84,7 @@ codec:
   words: "none"
   bytes_criterion: true
   coverage_sigmas: 0.9
+  learn_sample_points: 300000
 # How a run goes and how its pictures look: neither changes a number of the model, so a run
 # resumed or reused with other values here is the same run.
 run:
