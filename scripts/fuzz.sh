@@ -2,7 +2,7 @@
 # SPDX-FileCopyrightText: 2026 recur3d authors
 # SPDX-License-Identifier: MIT
 # Runs the libFuzzer targets of tests/fuzz (built with -DRECUR3D_FUZZ=ON), each for SECONDS on
-# its seed corpus tests/fuzz/corpus/NAME (read only) plus a work corpus outside the repository
+# its seed corpus tests/data/fuzz_corpus/NAME (read only) plus a work corpus outside the repository
 # that keeps what the fuzzer found between runs. Limits as issue 14 asks: a crash, a sanitizer
 # report, an input slower than 10 s, an allocation or RSS above 2 GB is a finding. Findings are
 # written to WORK/artifacts/NAME/ and the script exits 1.
@@ -46,7 +46,7 @@ run_one() {
     UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}" \
         "$bin" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 \
         -print_final_stats=1 -artifact_prefix="$work/artifacts/$name/" \
-        "$work/$name" "tests/fuzz/corpus/$name" >"$log" 2>&1 || rc=$?
+        "$work/$name" "tests/data/fuzz_corpus/$name" >"$log" 2>&1 || rc=$?
     end=$(date +%s)
     local execs
     execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")

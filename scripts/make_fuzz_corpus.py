@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-FileCopyrightText: 2026 recur3d authors
 # SPDX-License-Identifier: MIT
-"""Writes the seed corpora of tests/fuzz/corpus/NAME (one folder per fuzz target), kept small:
+"""Writes the seed corpora of tests/data/fuzz_corpus/NAME (one folder per fuzz target), kept small:
 a small synthetic scan (points on a spherical grid, so the seeds hold no real data: real scans
 stay in ../shared/data) in every encoding each reader knows,
 the test fixtures' configs and manifests, and, with --recur3d BIN, HDF5 data sets, features
@@ -20,7 +20,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CORPUS = os.path.join(ROOT, "tests", "fuzz", "corpus")
+CORPUS = os.path.join(ROOT, "tests", "data", "fuzz_corpus")
 
 
 def put(target, name, data):

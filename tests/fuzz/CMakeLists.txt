@@ -1,7 +1,7 @@
 # SPDX-FileCopyrightText: 2026 recur3d authors
 # SPDX-License-Identifier: MIT
 # libFuzzer targets (RECUR3D_FUZZ=ON, clang): every tests/fuzz/<name>_fuzz.cpp is an executable
-# <name>_fuzz with its seed corpus in corpus/<name>/. scripts/fuzz.sh runs them; ctest replays
+# <name>_fuzz with its seed corpus in tests/data/fuzz_corpus/<name>/. scripts/fuzz.sh runs them; ctest replays
 # each target's seeds (and the crashes found so far, kept there) under ASan and UBSan.
 file(GLOB RECUR3D_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
 foreach(source ${RECUR3D_FUZZ_SOURCES})
@@ -13,7 +13,7 @@ foreach(source ${RECUR3D_FUZZ_SOURCES})
     recur3d_set_target_properties(${name})
     add_test(NAME ${name}_corpus
              COMMAND ${name} -runs=0 -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10
-                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+                     ${PROJECT_SOURCE_DIR}/tests/data/fuzz_corpus/${corpus})
     set_tests_properties(${name}_corpus PROPERTIES TIMEOUT 300)
 endforeach()
 # The two targets that use a library directly: HDF5 to build files, zlib to fix CRCs.
