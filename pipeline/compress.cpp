@@ -4,21 +4,19 @@
 
 #include <spdlog/spdlog.h>
 #include <tbb/flow_graph.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 
+#include "pipeline/estimate.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/random.hpp"
 #include "stages/likelihood.hpp"
 
 namespace recur3d::pipeline {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::size_t section_bytes(const CompactResult& r, const std::string& tag) {
     for (const auto& s : r.sections)
@@ -103,6 +101,13 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
         ScanMsg m;
         m.index = next;
         m.scan = std::make_shared<Scan>(source.read(next++));
+        if (m.index == 0)  // the first scan stands for the others; refused before any coding
+            check_estimate(
+                estimate_streaming(n_scans, m.scan->points.size(), config.run.scans_in_flight,
+                                   static_cast<unsigned>(tbb::this_task_arena::max_concurrency())),
+                "compress", request.input_path.empty() ? source.name() : request.input_path,
+                "compress fewer scans at once (--set input.max_scans=N) or set "
+                "run.scans_in_flight lower");
         return m;
     });
     // Scans in flight at once (run.scans_in_flight) bound the memory.

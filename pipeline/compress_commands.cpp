@@ -2,7 +2,6 @@
 // SPDX-License-Identifier: MIT
 // `compress`, `decompress` and `measure`.
 #include <spdlog/spdlog.h>
-#include <tbb/task_arena.h>
 
 #include <chrono>
 #include <filesystem>
@@ -21,8 +20,8 @@
 #include "pipeline/cli.hpp"
 #include "pipeline/compact.hpp"
 #include "pipeline/compress.hpp"
-#include "pipeline/estimate.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/progress.hpp"
 #include "pipeline/sanity.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/likelihood.hpp"
@@ -64,12 +63,6 @@ std::string model_path_for(const std::string& out) {
     return p.string();
 }
 
-unsigned threads() { return static_cast<unsigned>(tbb::this_task_arena::max_concurrency()); }
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     PipelineConfig config = o.config.resolve();
     if (o.target_inliers > 0.0) {
@@ -94,12 +87,6 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         const io::ScanSource source(o.input, config.input);
         spdlog::info("compress {}: {} scans, streamed ({} in flight)", o.input, source.size(),
                      config.run.scans_in_flight);
-        if (source.size() > 0)  // the first scan stands for the others
-            check_estimate(estimate_streaming(source.size(), source.read(0).points.size(),
-                                              config.run.scans_in_flight, threads()),
-                           "compress", o.input,
-                           "compress fewer scans at once (--set input.max_scans=N) or set "
-                           "run.scans_in_flight lower");
         outcome = compress_streaming(source, config, request);
     } else {
         const Dataset data = io::read_dataset(o.input, config.input);

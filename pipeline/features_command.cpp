@@ -15,6 +15,7 @@
 #include "io/ply.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/progress.hpp"
 #include "stages/feature_extraction.hpp"
 
 namespace recur3d::pipeline {
@@ -26,10 +27,6 @@ struct FeaturesOptions {
     std::string ply;
     ConfigOptions config;
 };
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 void make_parent(const std::string& path) {
     const std::filesystem::path parent = std::filesystem::path(path).parent_path();

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 
+#include "pipeline/progress.hpp"
 #include "pipeline/run.hpp"
 
 namespace recur3d::pipeline {
@@ -19,10 +20,6 @@ namespace {
 
 namespace flow = tbb::flow;
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 struct ScanMsg {
     std::size_t index = 0;

@@ -10,6 +10,11 @@
 
 namespace recur3d::pipeline {
 
+/// Wall seconds since `start` (steady clock).
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 /// A done/total progress line with rate and ETA for long work. The ETA is the work left divided
 /// by the rate over the last minute (not since the start: the first learning candidates are the
 /// slowest, so a mean since the start overestimates by up to 10x), and it is shown only once 5 %

@@ -20,6 +20,7 @@
 #include "pipeline/evaluation.hpp"
 #include "pipeline/metric_columns.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/report.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/knn.hpp"
 #include "stages/likelihood.hpp"
@@ -31,18 +32,6 @@ namespace recur3d::pipeline {
 namespace {
 
 constexpr double kUncoveredSigmas = 2.0;  // one beam spacing, as `reconstruct --input`
-
-std::string thousands(std::size_t n) {
-    const std::string digits = std::to_string(n);
-    std::string s;
-    for (std::size_t i = 0; i < digits.size(); ++i) {
-        if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
-        s += digits[i];
-    }
-    return s;
-}
-
-std::string percent(double fraction) { return fmt::format("{:.1f} %", 100.0 * fraction); }
 
 // The original scans, coloured by height (ids: the scan of each point, for colour by scan).
 ViewLayer original_layer(const Dataset& data) {
