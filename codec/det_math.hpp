@@ -39,6 +39,15 @@ inline double kernel_cos(double x) {
 
 }  // namespace det_detail
 
+/// x rounded to the nearest integer, ties to even: std::nearbyint in the default rounding mode,
+/// without a library call (adding and subtracting 1.5·2^52 rounds in the FPU's default mode;
+/// |x| ≥ 2^51 is an integer already).
+inline double round_even(double x) {
+    constexpr double kShift = 6755399441055744.0;  // 1.5·2^52
+    if (!(std::abs(x) < 2251799813685248.0)) return x;
+    return (x + kShift) - kShift;
+}
+
 /// sin x and cos x together.
 inline void det_sincos(double x, double& s, double& c) {
     using namespace det_detail;

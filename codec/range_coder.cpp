@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "codec/range_coder.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace recur3d::codec {
@@ -18,17 +19,11 @@ struct CostTable {
     }
 };
 
-const CostTable& cost_table() {
-    static const CostTable table;
-    return table;
-}
-
 }  // namespace
 
-void BitCounter::encode(BitModel& m, int bit) {
-    const unsigned p = bit ? m.p1 : 65536U - m.p1;
-    cost_ += cost_table().cost[(p + 8) >> 4];
-    m.update(bit);
+const std::uint32_t* BitCounter::cost_table() {
+    static const CostTable table;
+    return table.cost.data();
 }
 
 }  // namespace recur3d::codec

@@ -233,12 +233,22 @@ inline std::int32_t decode_sint(RangeDecoder& dec, SIntModel& m) {
 /// updates: lets an encoder price a choice without producing bytes. Bits in 2^-16 units.
 class BitCounter {
 public:
-    void encode(BitModel& m, int bit);
+    BitCounter() : table_(cost_table()) {}
+    void encode(BitModel& m, int bit) {
+        const unsigned p = bit ? m.p1 : 65536U - m.p1;
+        cost_ += table_[(p + 8) >> 4];
+        m.update(bit);
+    }
     void encode_direct(std::uint32_t, int bits) { cost_ += static_cast<std::uint64_t>(bits) << 16; }
     /// Total cost in bits.
     double bits() const { return static_cast<double>(cost_) / 65536.0; }
 
+    /// −log2(i/4096)·2^16 for i = 0..4096 (0 priced as 1): the price of a bit of probability
+    /// i·16/2^16, in 2^-16 bits.
+    static const std::uint32_t* cost_table();
+
 private:
+    const std::uint32_t* table_;  // cost_table(), looked up once (the coder's inner loop)
     std::uint64_t cost_ = 0;
 };
 

@@ -5,12 +5,13 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+
+#include "codec/det_math.hpp"
 
 namespace recur3d::codec {
 namespace {
@@ -34,91 +35,167 @@ Polar polar_of(const Eigen::Vector3d& p) {
     return {range, std::log(range), std::atan2(p.y(), p.x()), el, std::cos(el), std::sin(el)};
 }
 
+// ⌊x⌋ for 0 ≤ x < 2^31 (the angles' cell coordinates: azimuth + π and elevation + π/2 are never
+// negative): the truncating conversion, without a library call.
+std::int32_t floor_nonnegative(double x) { return static_cast<std::int32_t>(x); }
+
+// std::lround(x) for |x| < 2^31, without a library call: x − trunc(x) is exact, so the halfway
+// cases round away from zero as lround does.
+std::int32_t round_half_away(double x) {
+    auto t = static_cast<std::int32_t>(x);
+    const double frac = x - t;
+    if (frac >= 0.5) ++t;
+    if (frac <= -0.5) --t;
+    return t;
+}
+
 // The cell of a polar point: the same formulas as cell_of on the same values, so the cells
 // equal quantize_scan's.
 Cell polar_cell(const Polar& p, const SphericalGrid& g, std::int32_t columns, std::int32_t rows) {
     Cell c;
-    c.col =
-        std::clamp(static_cast<std::int32_t>(std::floor((p.azimuth + kPi) / g.azimuth_step_rad)), 0,
-                   columns - 1);
-    c.row = std::clamp(
-        static_cast<std::int32_t>(std::floor((p.elevation + 0.5 * kPi) / g.elevation_step_rad)), 0,
-        rows - 1);
-    c.k = static_cast<std::int32_t>(std::lround(p.log_range / g.log_range_step));
+    c.col = std::clamp(floor_nonnegative((p.azimuth + kPi) / g.azimuth_step_rad), 0, columns - 1);
+    c.row = std::clamp(floor_nonnegative((p.elevation + 0.5 * kPi) / g.elevation_step_rad), 0,
+                       rows - 1);
+    c.k = round_half_away(p.log_range / g.log_range_step);
     return c;
 }
 
+// Indices 0..keys.size()−1 ordered by key, ties by index: a stable LSD radix sort over the
+// bits in which the keys differ from the smallest (11 bits a pass), the same order as sorting
+// (key, index) pairs.
+std::vector<std::uint32_t> order_by_key(std::span<const std::uint64_t> keys) {
+    const std::size_t n = keys.size();
+    std::vector<std::uint32_t> order(n), next(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+    if (n < 2) return order;
+    const auto [lo, hi] = std::minmax_element(keys.begin(), keys.end());
+    const std::uint64_t base = *lo, span = *hi - *lo;
+    constexpr int kDigit = 11;
+    constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+    std::vector<std::uint32_t> count(kBuckets);
+    for (int shift = 0; shift < 64 && (span >> shift) != 0; shift += kDigit) {
+        std::fill(count.begin(), count.end(), 0U);
+        for (std::size_t i = 0; i < n; ++i) ++count[((keys[i] - base) >> shift) & (kBuckets - 1)];
+        std::uint32_t sum = 0;
+        for (auto& c : count) {
+            const std::uint32_t here = c;
+            c = sum;
+            sum += here;
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t j = order[i];
+            next[count[((keys[j] - base) >> shift) & (kBuckets - 1)]++] = j;
+        }
+        order.swap(next);
+    }
+    return order;
+}
+
 // Cells of polar points, unique and sorted, and each point's cell: quantize_scan without the
-// trigonometry. Sorting 64-bit keys (row, column and range bin packed, order-preserving).
+// trigonometry. Sorted by 64-bit keys (row, column and range bin packed, order-preserving).
 QuantizedScan quantize_polar(std::span<const Polar> pts, const SphericalGrid& g) {
     const std::int32_t columns = g.columns(), rows = g.rows();
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(pts.size());
     std::vector<Cell> cell(pts.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              cell[i] = polar_cell(pts[i], g, columns, rows);
+                      });
+    // Range bins clamped to ±2^16 (1e-3 m .. beyond 1e6 m), as the packed key always did.
+    const auto bin = [](const Cell& c) { return std::clamp(c.k + (1 << 16), 0, (1 << 17) - 1); };
+    std::int32_t row_lo = rows, k_lo = 1 << 17, k_hi = 0;
+    for (const Cell& c : cell) {
+        row_lo = std::min(row_lo, c.row);
+        k_lo = std::min(k_lo, bin(c));
+        k_hi = std::max(k_hi, bin(c));
+    }
+    // The order of (row, column, bin) as one number: (row − row_lo)·columns + column, times the
+    // bins' span, plus the bin; rows < 2^23, columns < 2^24, bins < 2^17: below 2^64.
+    const auto k_span = static_cast<std::uint64_t>(k_hi - k_lo + 1);
+    std::vector<std::uint64_t> keys(pts.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              const Cell c = polar_cell(pts[i], g, columns, rows);
-                              cell[i] = c;
-                              // rows < 2^23, columns < 2^24, k in ±2^16 (1e-3 m .. beyond 1e6 m)
-                              const auto k = static_cast<std::uint64_t>(
-                                  std::clamp(c.k + (1 << 16), 0, (1 << 17) - 1));
-                              keys[i] = {(static_cast<std::uint64_t>(c.row) << 41) |
-                                             (static_cast<std::uint64_t>(c.col) << 17) | k,
-                                         static_cast<std::uint32_t>(i)};
+                              const Cell& c = cell[i];
+                              const auto pixel = static_cast<std::uint64_t>(c.row - row_lo) *
+                                                     static_cast<std::uint64_t>(columns) +
+                                                 static_cast<std::uint64_t>(c.col);
+                              keys[i] = pixel * k_span + static_cast<std::uint64_t>(bin(c) - k_lo);
                           }
                       });
-    tbb::parallel_sort(keys.begin(), keys.end());
+    const std::vector<std::uint32_t> order = order_by_key(keys);
     QuantizedScan q;
     q.cell_of_point.resize(pts.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-        if (i == 0 || keys[i].first != keys[i - 1].first) q.cells.push_back(cell[keys[i].second]);
-        q.cell_of_point[keys[i].second] = static_cast<std::uint32_t>(q.cells.size() - 1);
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        const std::uint32_t j = order[i];
+        if (i == 0 || keys[j] != keys[order[i - 1]]) q.cells.push_back(cell[j]);
+        q.cell_of_point[j] = static_cast<std::uint32_t>(q.cells.size() - 1);
     }
     return q;
 }
 
-// Points within σ_i of their own cell's centre for each range step of `range_factors`, on the
-// angular grid of `angle_factor`. The distance from the angles to the pixel centre and the two
-// ranges, d² = (r − r̂)² + 2·r·r̂·(1 − cos γ), with 1 − cos γ from the small angle differences
-// (series to the fourth order: the steps are below 0.03 rad) and r̂ = r·e^δ, δ = k·Δρ − ln r:
-// an estimate for choosing the steps (the exact decoded positions decide after). Integer
-// counts: the same whatever the thread count.
-std::vector<std::size_t> inliers_per_range_step(std::span<const Polar> pts,
-                                                std::span<const double> sigmas,
-                                                double alpha_rad,
-                                                double angle_factor,
-                                                std::span<const double> range_factors) {
-    const SphericalGrid g = make_grid(alpha_rad, angle_factor, 1.0);
-    const std::int32_t columns = g.columns(), rows = g.rows();
+// Points within σ_i of their own cell's centre, for every angular step of `angle_factors` and
+// range step of `range_factors`: counts[a·|range_factors| + s]. The distance from the angles to
+// the pixel centre and the two ranges, d² = (r − r̂)² + 2·r·r̂·(1 − cos γ), with 1 − cos γ from
+// the small angle differences (series to the fourth order: the steps are below 0.03 rad) and
+// r̂ = r·e^δ, δ = k·Δρ − ln r: an estimate for choosing the steps (the exact decoded positions
+// decide after). The range terms depend on the range step only and the angular gap on the
+// angular step only, so one pass over the points computes each once. Integer counts: the same
+// whatever the thread count.
+std::vector<std::size_t> inliers_per_step(std::span<const Polar> pts,
+                                          std::span<const double> sigmas,
+                                          double alpha_rad,
+                                          std::span<const double> angle_factors,
+                                          std::span<const double> range_factors) {
+    struct Angular {
+        double az_step, el_step;
+        std::int32_t columns, rows;
+    };
+    std::vector<Angular> grids;
+    for (double f : angle_factors) {
+        const SphericalGrid g = make_grid(alpha_rad, f, 1.0);
+        grids.push_back({g.azimuth_step_rad, g.elevation_step_rad, g.columns(), g.rows()});
+    }
     std::vector<double> steps;
     for (double f : range_factors) steps.push_back(f * std::tan(0.5 * alpha_rad));
+    const std::size_t na = grids.size(), ns = steps.size();
     const auto one_minus_cos = [](double x) {
         const double x2 = x * x;
         return x2 * (0.5 - x2 / 24.0);
     };
     using Counts = std::vector<std::size_t>;
     return tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, pts.size(), 2048), Counts(steps.size(), 0),
+        tbb::blocked_range<std::size_t>(0, pts.size(), 2048), Counts(na * ns, 0),
         [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
+            std::vector<double> dr2(ns), scale(ns);
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const Polar& p = pts[i];
-                const Cell c = polar_cell(p, g, columns, rows);
-                const double d_az = p.azimuth - (-kPi + (c.col + 0.5) * g.azimuth_step_rad);
-                const double d_el =
-                    p.elevation - (-0.5 * kPi + (c.row + 0.5) * g.elevation_step_rad);
-                // cos(el_c) = cos(el − Δel) = cos el·cos Δel + sin el·sin Δel ≈ cos el + sin el·Δel
-                const double cos_el_c =
-                    p.cos_elevation * (1.0 - 0.5 * d_el * d_el) + p.sin_elevation * d_el;
-                const double gap =
-                    one_minus_cos(d_el) + p.cos_elevation * cos_el_c * one_minus_cos(d_az);
-                const double s2 = sigmas[i] * sigmas[i];
-                for (std::size_t s = 0; s < steps.size(); ++s) {
+                for (std::size_t s = 0; s < ns; ++s) {
                     const double delta =
-                        std::nearbyint(p.log_range / steps[s]) * steps[s] - p.log_range;
+                        round_even(p.log_range / steps[s]) * steps[s] - p.log_range;
                     const double ratio = 1.0 + delta * (1.0 + delta * (0.5 + delta / 6.0));  // e^δ
                     const double dr = p.range * (ratio - 1.0);
-                    const double d2 = dr * dr + 2.0 * p.range * p.range * ratio * gap;
-                    if (d2 <= s2) ++acc[s];
+                    dr2[s] = dr * dr;
+                    scale[s] = 2.0 * p.range * p.range * ratio;
+                }
+                const double s2 = sigmas[i] * sigmas[i];
+                for (std::size_t a = 0; a < na; ++a) {
+                    const Angular& g = grids[a];
+                    const std::int32_t col = std::clamp(
+                        floor_nonnegative((p.azimuth + kPi) / g.az_step), 0, g.columns - 1);
+                    const std::int32_t row = std::clamp(
+                        floor_nonnegative((p.elevation + 0.5 * kPi) / g.el_step), 0, g.rows - 1);
+                    const double d_az = p.azimuth - (-kPi + (col + 0.5) * g.az_step);
+                    const double d_el = p.elevation - (-0.5 * kPi + (row + 0.5) * g.el_step);
+                    // cos(el_c) = cos(el − Δel) = cos el·cos Δel + sin el·sin Δel
+                    //           ≈ cos el + sin el·Δel
+                    const double cos_el_c =
+                        p.cos_elevation * (1.0 - 0.5 * d_el * d_el) + p.sin_elevation * d_el;
+                    const double gap =
+                        one_minus_cos(d_el) + p.cos_elevation * cos_el_c * one_minus_cos(d_az);
+                    std::size_t* row_counts = acc.data() + a * ns;
+                    for (std::size_t s = 0; s < ns; ++s)
+                        row_counts[s] += dr2[s] + scale[s] * gap <= s2 ? 1 : 0;
                 }
             }
             return acc;
@@ -196,11 +273,11 @@ ResidualScan encode_residual(const PointCloud& world_points,
         double bits = 0.0;
     };
     std::vector<Option> options(af.size());
+    const auto counts = inliers_per_step(polar, todo_sigma, alpha_rad, af, rf);
     tbb::parallel_for(std::size_t{0}, af.size(), [&](std::size_t a) {
-        const auto counts = inliers_per_range_step(polar, todo_sigma, alpha_rad, af[a], rf);
         Option& o = options[a];
         for (std::size_t s = 0; s < rf.size(); ++s)
-            if (rep.already_covered + counts[s] >= needed) {
+            if (rep.already_covered + counts[a * rf.size() + s] >= needed) {
                 o.range_index = s;
                 o.meets = true;
             }

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
-#include <unordered_set>
+#include <vector>
 
 #include "io/memory_limit.hpp"
 #include "stages/alpha_estimation.hpp"
@@ -35,6 +35,37 @@ struct PointKeyHash {
         for (const std::uint32_t b : k.bits) h = (h ^ b) * 1099511628211ULL;
         return static_cast<std::size_t>(h ^ (h >> 29));
     }
+};
+
+// The keys seen so far: open addressing with linear probing in a power-of-two table sized for
+// every point at most half full (std::unordered_set allocates a node a point, and the filter
+// was a tenth of a compress).
+class SeenKeys {
+public:
+    explicit SeenKeys(std::size_t capacity) {
+        if (capacity >= kEmpty) throw std::length_error("duplicate filter: too many points");
+        std::size_t size = 16;
+        while (size < 2 * capacity) size *= 2;
+        slots_.assign(size, kEmpty);
+        keys_.reserve(capacity);
+    }
+    /// Whether k is new (and now remembered).
+    bool insert(const PointKey& k) {
+        const std::size_t mask = slots_.size() - 1;
+        for (std::size_t i = PointKeyHash{}(k)&mask;; i = (i + 1) & mask) {
+            if (slots_[i] == kEmpty) {
+                slots_[i] = static_cast<std::uint32_t>(keys_.size());
+                keys_.push_back(k);
+                return true;
+            }
+            if (keys_[slots_[i]] == k) return false;
+        }
+    }
+
+private:
+    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFU;
+    std::vector<std::uint32_t> slots_;
+    std::vector<PointKey> keys_;
 };
 
 PointKey key_of(const Point3f& p) {
@@ -64,8 +95,7 @@ Scan finish_scan(RawScan raw, const InputConfig& config) {
 
     // Skipping the identity keeps coordinates bit-exact (1·(−0) + 0 would turn −0 into +0).
     const bool moved = !raw.T_world_file.matrix().isIdentity(0.0);
-    std::unordered_set<PointKey, PointKeyHash> seen;
-    if (config.drop_duplicates) seen.reserve(raw.points.size());
+    SeenKeys seen(config.drop_duplicates ? raw.points.size() : 0);
     scan.points.reserve(raw.points.size());
     for (const Eigen::Vector3d& p_file : raw.points) {
         if (!p_file.allFinite()) {
@@ -93,7 +123,7 @@ Scan finish_scan(RawScan raw, const InputConfig& config) {
             ++scan.dropped.non_finite;
             continue;
         }
-        if (config.drop_duplicates && !seen.insert(key_of(q)).second) {
+        if (config.drop_duplicates && !seen.insert(key_of(q))) {
             ++scan.dropped.duplicates;
             continue;
         }

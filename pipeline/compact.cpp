@@ -146,6 +146,20 @@ struct CompactEncoder::State {
     CompactResult out;
     codec::DecodedAlphabet alphabet;  // as the decoder sees it
     DecodedIndex earlier;             // decoded points of the scans coded so far
+    // The last scan's decoded instance points, kept until a next scan needs them in `earlier`
+    // (the last scan of a file is never decoded or indexed for nothing).
+    bool pending = false;
+    PointCloud pending_placed;
+    // Puts the last scan's decoded points into `earlier`.
+    void flush_pending() {
+        if (!pending) return;
+        pending = false;
+        const io::R3dScan& info = out.file.scans.back();
+        PointCloud decoded = codec::decode_residual(out.file.residual.back(), info.T_world_sensor);
+        decoded.insert(decoded.end(), pending_placed.begin(), pending_placed.end());
+        pending_placed = {};
+        earlier.add(decoded);
+    }
 };
 
 CompactEncoder::CompactEncoder(const CodecConfig& config,
@@ -186,6 +200,7 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
     io::R3dFile& f = st.out.file;
     if (sigma.size() != scan.points.size())
         throw std::invalid_argument("CompactEncoder::add_scan: one σ per point expected");
+    st.flush_pending();
     f.scans.push_back(scan_info(scan, alpha_rad, lambda));
     const codec::ScanFrame frame = frame_of(f.scans.back());
     CompactScanReport& rep = st.out.scans.emplace_back();
@@ -232,9 +247,8 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
                                                 alpha_rad, st.config.residual, &rep.residual));
     rep.residual_bytes = f.residual.back().bytes();
     if (st.config.cross_scan) {
-        PointCloud decoded = codec::decode_residual(f.residual.back(), scan.T_world_sensor);
-        decoded.insert(decoded.end(), placed.begin(), placed.end());
-        st.earlier.add(decoded);
+        st.pending = true;
+        st.pending_placed = std::move(placed);
     }
     return rep;
 }
