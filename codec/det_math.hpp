@@ -39,13 +39,14 @@ inline double kernel_cos(double x) {
 
 }  // namespace det_detail
 
-/// x rounded to the nearest integer, ties to even: std::nearbyint in the default rounding mode,
-/// without a library call (adding and subtracting 1.5·2^52 rounds in the FPU's default mode;
-/// |x| ≥ 2^51 is an integer already).
+/// x rounded to the nearest integer, ties to even, with x's sign: std::nearbyint in the default
+/// rounding mode, without a library call (|x| + 2^52 rounds to an integer in the FPU's default
+/// mode; |x| ≥ 2^52 is an integer already).
 inline double round_even(double x) {
-    constexpr double kShift = 6755399441055744.0;  // 1.5·2^52
-    if (!(std::abs(x) < 2251799813685248.0)) return x;
-    return (x + kShift) - kShift;
+    constexpr double kTwo52 = 4503599627370496.0;
+    const double a = std::abs(x);
+    if (!(a < kTwo52)) return x;
+    return std::copysign((a + kTwo52) - kTwo52, x);
 }
 
 /// sin x and cos x together.

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <string>
 
@@ -228,7 +229,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              const Eigen::Isometry3d& T_world_sensor,
                              double alpha_rad,
                              const ResidualConfig& config,
-                             ResidualReport* report) {
+                             ResidualReport* report,
+                             PointCloud* decoded) {
     if (covered.size() != world_points.size() || sigmas.size() != world_points.size())
         throw std::invalid_argument("encode_residual: covered and sigmas must match the points");
     ResidualReport rep;
@@ -251,6 +253,7 @@ ResidualScan encode_residual(const PointCloud& world_points,
         rep.inliers = rep.already_covered;
         rep.target_met = rep.inliers >= needed;
         if (report != nullptr) *report = rep;
+        if (decoded != nullptr) decoded->clear();
         return out;
     }
 
@@ -294,15 +297,22 @@ ResidualScan encode_residual(const PointCloud& world_points,
     std::size_t a = best == af.size() ? 0 : best;
     std::size_t s = best == af.size() ? 0 : options[best].range_index;
     QuantizedScan q;
+    PointCloud positions;
     std::size_t inliers = 0;
     while (true) {
         out.grid = make_grid(alpha_rad, af[a], rf[s]);
         q = quantize_polar(polar, out.grid);
-        const PointCloud decoded = cell_positions(q.cells, T_world_sensor, out.grid);
-        inliers = 0;
-        for (std::size_t i = 0; i < todo.size(); ++i)
-            if ((decoded[q.cell_of_point[i]] - todo[i]).cast<double>().norm() <= todo_sigma[i])
-                ++inliers;
+        positions = cell_positions(q.cells, T_world_sensor, out.grid);
+        inliers = tbb::parallel_reduce(
+            tbb::blocked_range<std::size_t>(0, todo.size(), 4096), std::size_t{0},
+            [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                    if ((positions[q.cell_of_point[i]] - todo[i]).cast<double>().norm() <=
+                        todo_sigma[i])
+                        ++n;
+                return n;
+            },
+            std::plus<>());
         if (rep.already_covered + inliers >= needed || s == 0) break;
         --s;
     }
@@ -320,6 +330,7 @@ ResidualScan encode_residual(const PointCloud& world_points,
         out.bands[b].bytes = encode_cells(cells, out.grid);
     });
     if (report != nullptr) *report = rep;
+    if (decoded != nullptr) *decoded = std::move(positions);  // decode_residual's points
     return out;
 }
 

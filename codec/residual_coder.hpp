@@ -78,13 +78,16 @@ struct ResidualReport {
 /// bytes) with which covered + coded points within σ_i of their decoded cell reach
 /// target_inliers of all points; the finest grid if none does. `sigmas` are the σ_i of
 /// `world_points`, `alpha_rad` the α that σ uses. Deterministic whatever the thread count.
+/// If `decoded` is given, it receives the points decode_residual will give (the chosen cells'
+/// positions, in cell order), so that an encoder need not decode what it has just coded.
 ResidualScan encode_residual(const PointCloud& world_points,
                              std::span<const std::uint8_t> covered,
                              std::span<const double> sigmas,
                              const Eigen::Isometry3d& T_world_sensor,
                              double alpha_rad,
                              const ResidualConfig& config,
-                             ResidualReport* report = nullptr);
+                             ResidualReport* report = nullptr,
+                             PointCloud* decoded = nullptr);
 
 /// The decoded points of a coded residual, bands in parallel, in cell order. Throws
 /// std::runtime_error naming the band if a stream is inconsistent.

@@ -149,16 +149,13 @@ struct CompactEncoder::State {
     // The last scan's decoded instance points, kept until a next scan needs them in `earlier`
     // (the last scan of a file is never decoded or indexed for nothing).
     bool pending = false;
-    PointCloud pending_placed;
+    PointCloud pending_decoded;  // the residual's decoded points, then the instances'
     // Puts the last scan's decoded points into `earlier`.
     void flush_pending() {
         if (!pending) return;
         pending = false;
-        const io::R3dScan& info = out.file.scans.back();
-        PointCloud decoded = codec::decode_residual(out.file.residual.back(), info.T_world_sensor);
-        decoded.insert(decoded.end(), pending_placed.begin(), pending_placed.end());
-        pending_placed = {};
-        earlier.add(decoded);
+        earlier.add(pending_decoded);
+        pending_decoded = {};
     }
 };
 
@@ -243,12 +240,15 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
     rep.covered_by_earlier =
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
+    PointCloud decoded;
     f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
-                                                alpha_rad, st.config.residual, &rep.residual));
+                                                alpha_rad, st.config.residual, &rep.residual,
+                                                st.config.cross_scan ? &decoded : nullptr));
     rep.residual_bytes = f.residual.back().bytes();
     if (st.config.cross_scan) {
+        decoded.insert(decoded.end(), placed.begin(), placed.end());
         st.pending = true;
-        st.pending_placed = std::move(placed);
+        st.pending_decoded = std::move(decoded);
     }
     return rep;
 }

@@ -1,0 +1,144 @@
+// SPDX-FileCopyrightText: 2026 recur3d authors
+// SPDX-License-Identifier: MIT
+// The residual coder's fast paths against independent computations: its cells against
+// quantize_scan (libm rounding, a comparison sort), its inlier count against a brute-force count
+// on the decoded positions, and round_even against std::nearbyint.
+#include "codec/residual_coder.hpp"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cfenv>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+
+#include "codec/det_math.hpp"
+
+namespace recur3d::codec {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(DetMath, RoundEvenIsNearbyintInTheDefaultMode) {
+    ASSERT_EQ(std::fegetround(), FE_TONEAREST);
+    std::vector<double> xs = {0.0,
+                              -0.0,
+                              0.5,
+                              1.5,
+                              2.5,
+                              -0.5,
+                              -1.5,
+                              -2.5,
+                              1e-300,
+                              0.49999999999999994,
+                              -0.49999999999999994,
+                              4503599627370495.5,
+                              2251799813685247.5,
+                              2251799813685248.0,
+                              -2251799813685249.0,
+                              1e300,
+                              -1e300};
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-2e4, 2e4);
+    for (int i = 0; i < 100000; ++i) xs.push_back(u(rng));
+    for (int i = -4000; i <= 4000; ++i) xs.push_back(i * 0.25);  // every halfway case near 0
+    for (double x : xs) {
+        const double a = round_even(x), b = std::nearbyint(x);
+        EXPECT_EQ(a, b) << x;
+        EXPECT_EQ(std::signbit(a), std::signbit(b)) << x;
+    }
+}
+
+// Points of a box-shaped room around a sensor with pose T, on a regular beam pattern with a
+// little range noise, plus a few exact duplicates and points very near the sensor.
+PointCloud room(const Eigen::Isometry3d& T, double alpha, std::mt19937& rng) {
+    std::normal_distribution<double> noise(0.0, 0.004);
+    PointCloud pts;
+    for (double el = -0.9; el < 0.9; el += alpha)
+        for (double az = -kPi; az < kPi; az += 0.7 * alpha) {
+            const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                    std::sin(el));
+            double t = 1e9;
+            const Eigen::Vector3d lo(-4, -3, -1.2), hi(6, 5, 1.5);
+            for (int a = 0; a < 3; ++a) {
+                if (d[a] > 1e-9) t = std::min(t, hi[a] / d[a]);
+                if (d[a] < -1e-9) t = std::min(t, lo[a] / d[a]);
+            }
+            pts.push_back((T * (d * (t + noise(rng)))).cast<float>());
+        }
+    for (int i = 0; i < 50; ++i) pts.push_back(pts[static_cast<std::size_t>(i) * 37]);
+    pts.push_back((T * Eigen::Vector3d(1e-4, 0.0, 0.0)).cast<float>());  // coded at 1 mm
+    return pts;
+}
+
+TEST(ResidualCoder, CellsEqualQuantizeScanAndInliersEqualABruteForceCount) {
+    std::mt19937 rng(11);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()));
+    T.pretranslate(Eigen::Vector3d(12.0, -3.0, 0.8));
+    const double alpha = 0.012;
+    const PointCloud pts = room(T, alpha, rng);
+    std::vector<double> sigma(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        sigma[i] = 1.5 * std::tan(0.5 * alpha) *
+                   std::max((pts[i].cast<double>() - T.translation()).norm(), 1e-3);
+    for (double target : {0.6, 0.9, 0.99}) {
+        ResidualConfig config;
+        config.target_inliers = target;
+        config.band_cells = 1024;
+        const std::vector<std::uint8_t> covered(pts.size(), 0);
+        ResidualReport rep;
+        const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config, &rep);
+        ASSERT_GT(coded.cells(), 0U);
+        // The cells of the chosen grid, computed independently.
+        const QuantizedScan q = quantize_scan(pts, T, coded.grid);
+        ASSERT_EQ(coded.cells(), q.cells.size()) << target;
+        const PointCloud expected = cell_positions(q.cells, T, coded.grid);
+        PointCloud positions;
+        const ResidualScan again =
+            encode_residual(pts, covered, sigma, T, alpha, config, nullptr, &positions);
+        EXPECT_EQ(again.bytes(), coded.bytes());
+        EXPECT_EQ(positions, expected);  // what the encoder hands on instead of decoding
+        const PointCloud decoded = decode_residual(coded, T);
+        ASSERT_EQ(decoded.size(), expected.size());
+        for (std::size_t i = 0; i < decoded.size(); ++i)
+            ASSERT_EQ(decoded[i], expected[i]) << "cell " << i << " at target " << target;
+        // Inliers: every point against its own cell's decoded position.
+        std::size_t inliers = 0;
+        for (std::size_t i = 0; i < pts.size(); ++i)
+            if ((expected[q.cell_of_point[i]] - pts[i]).cast<double>().norm() <= sigma[i])
+                ++inliers;
+        EXPECT_EQ(rep.inliers, inliers) << target;
+        EXPECT_EQ(rep.target_met,
+                  static_cast<double>(inliers) >= target * static_cast<double>(pts.size()) - 1e-9);
+    }
+}
+
+TEST(ResidualCoder, SameBytesWhateverTheThreadCount) {
+    std::mt19937 rng(5);
+    const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const double alpha = 0.01;
+    const PointCloud pts = room(T, alpha, rng);
+    std::vector<double> sigma(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        sigma[i] = std::tan(0.5 * alpha) * std::max(pts[i].cast<double>().norm(), 1e-3);
+    const std::vector<std::uint8_t> covered(pts.size(), 0);
+    ResidualConfig config;
+    config.band_cells = 1024;
+    std::vector<std::vector<std::uint8_t>> streams;
+    for (int threads : {1, 2, 4}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+        const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config);
+        std::vector<std::uint8_t> all;
+        for (const auto& b : coded.bands) all.insert(all.end(), b.bytes.begin(), b.bytes.end());
+        streams.push_back(all);
+    }
+    EXPECT_EQ(streams[0], streams[1]);
+    EXPECT_EQ(streams[0], streams[2]);
+}
+
+}  // namespace
+}  // namespace recur3d::codec
