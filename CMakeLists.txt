@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(RECUR3D_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
 option(RECUR3D_WERROR "Treat warnings as errors (CI)" OFF)
 option(RECUR3D_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies ASan+UBSan)" OFF)
+option(RECUR3D_MPI "Build with Open MPI: mpirun -np N recur3d compress/learn across processes" OFF)
 set(RECUR3D_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined or thread (a separate build dir)")
 
@@ -25,6 +26,9 @@ find_package(CLI11 REQUIRED)                 # CLI11::CLI11
 find_package(yaml-cpp REQUIRED)              # plain `yaml-cpp` target in 0.7
 find_package(liblzf REQUIRED)                # liblzf::liblzf
 find_package(ZLIB REQUIRED)                  # ZLIB::ZLIB
+if(RECUR3D_MPI)
+    find_package(MPI REQUIRED COMPONENTS C)  # MPI::MPI_C, MPIEXEC_EXECUTABLE (Debian: Open MPI)
+endif()
 
 # Sanitizers (after find_package, whose test compiles must not see them). UBSan stops at the
 # first report, so undefined behaviour fails a test instead of printing a line.

@@ -8,6 +8,11 @@ target_link_libraries(recur3d_pipeline
     PRIVATE yaml-cpp ZLIB::ZLIB)
 target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_BUILT_FROM="${PROJECT_SOURCE_DIR}")
 recur3d_set_target_properties(recur3d_pipeline)
+if(RECUR3D_MPI)
+    # Only pipeline/mpi.cpp includes mpi.h; the rest sees pipeline/mpi.hpp.
+    target_link_libraries(recur3d_pipeline PRIVATE MPI::MPI_C)
+    target_compile_definitions(recur3d_pipeline PRIVATE RECUR3D_MPI=1)
+endif()
 
 add_executable(recur3d main.cpp)
 target_link_libraries(recur3d PRIVATE recur3d_pipeline CLI11::CLI11 spdlog::spdlog TBB::tbb)

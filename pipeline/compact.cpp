@@ -146,6 +146,14 @@ struct CompactEncoder::State {
     CompactResult out;
     codec::DecodedAlphabet alphabet;  // as the decoder sees it
     DecodedIndex earlier;             // decoded points of the scans coded so far
+    // Decoded points of the scans appended by add_scan_marked / add_coded_scan since the last
+    // consolidate(), one cloud a scan, also indexed on their own (distributed coding).
+    std::vector<PointCloud> recent_points;
+    DecodedIndex recent;
+    void add_recent(PointCloud points) {
+        recent.add(points);
+        recent_points.push_back(std::move(points));
+    }
 };
 
 CompactEncoder::CompactEncoder(const CodecConfig& config,
@@ -186,6 +194,7 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
     io::R3dFile& f = st.out.file;
     if (sigma.size() != scan.points.size())
         throw std::invalid_argument("CompactEncoder::add_scan: one σ per point expected");
+    if (!st.recent_points.empty()) consolidate();
     f.scans.push_back(scan_info(scan, alpha_rad, lambda));
     const codec::ScanFrame frame = frame_of(f.scans.back());
     CompactScanReport& rep = st.out.scans.emplace_back();
@@ -238,6 +247,84 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
     }
     return rep;
 }
+
+CompactEncoder::EarlierMarks CompactEncoder::mark_earlier(const Scan& scan,
+                                                          std::span<const double> sigma) {
+    consolidate();
+    State& st = *state_;
+    if (sigma.size() != scan.points.size())
+        throw std::invalid_argument("CompactEncoder::mark_earlier: one σ per point expected");
+    EarlierMarks m;
+    m.scans = st.out.file.scans.size();
+    m.covered.assign(scan.points.size(), 0);
+    if (!st.earlier.empty())
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.covered.size(), 1024),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                  m.covered[i] =
+                                      st.earlier.within(scan.points[i], sigma[i]) ? 2 : 0;
+                          });
+    return m;
+}
+
+// Keep in step with add_scan (the no-instance case): the MPI identity tests compare the files.
+const CompactScanReport& CompactEncoder::add_scan_marked(const Scan& scan,
+                                                         std::span<const double> sigma,
+                                                         double alpha_rad,
+                                                         double lambda,
+                                                         EarlierMarks marks) {
+    State& st = *state_;
+    io::R3dFile& f = st.out.file;
+    if (sigma.size() != scan.points.size() || marks.covered.size() != scan.points.size())
+        throw std::invalid_argument("CompactEncoder::add_scan_marked: one σ and mark per point");
+    if (marks.scans + st.recent_points.size() != f.scans.size() && st.config.cross_scan)
+        throw std::logic_error("CompactEncoder::add_scan_marked: consolidated since the marks");
+    f.scans.push_back(scan_info(scan, alpha_rad, lambda));
+    CompactScanReport& rep = st.out.scans.emplace_back();
+    rep.name = scan.name;
+    rep.points = scan.points.size();
+    f.instances.emplace_back();
+    std::vector<std::uint8_t> covered = std::move(marks.covered);
+    // A point is within σ_i of the decoded points if it is of the part tested before or of the
+    // part added since: the same answer as one test against all of them.
+    if (!st.recent.empty())
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, covered.size(), 1024),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                  if (covered[i] == 0 && st.recent.within(scan.points[i], sigma[i]))
+                                      covered[i] = 2;
+                          });
+    rep.covered_by_earlier =
+        static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
+    f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
+                                                alpha_rad, st.config.residual, &rep.residual));
+    rep.residual_bytes = f.residual.back().bytes();
+    if (st.config.cross_scan)
+        st.add_recent(codec::decode_residual(f.residual.back(), scan.T_world_sensor));
+    return rep;
+}
+
+void CompactEncoder::add_coded_scan(io::R3dScan info,
+                                    codec::ResidualScan residual,
+                                    CompactScanReport report) {
+    State& st = *state_;
+    io::R3dFile& f = st.out.file;
+    f.scans.push_back(std::move(info));
+    f.instances.emplace_back();
+    f.residual.push_back(std::move(residual));
+    st.out.scans.push_back(std::move(report));
+    if (st.config.cross_scan)
+        st.add_recent(codec::decode_residual(f.residual.back(), f.scans.back().T_world_sensor));
+}
+
+void CompactEncoder::consolidate() {
+    State& st = *state_;
+    for (const PointCloud& p : st.recent_points) st.earlier.add(p);
+    st.recent_points.clear();
+    st.recent = DecodedIndex{};
+}
+
+const CompactResult& CompactEncoder::so_far() const { return state_->out; }
 
 CompactResult CompactEncoder::finish() {
     CompactResult out = std::move(state_->out);

@@ -76,6 +76,34 @@ public:
     /// The file (serialised); the encoder is spent afterwards.
     CompactResult finish();
 
+    // Coding split across processes (pipeline/distributed_compress.cpp). Every process keeps the
+    // file and the cross-scan index; one codes a scan, the others append its coded bytes. A
+    // scan's cross-scan test is split in two: against the scans known early (mark_earlier, while
+    // another process codes the scan before), then its unmarked points against the scans added
+    // since (add_scan_marked). Same file as add_scan, bit for bit. No instances on this path.
+    /// Which points of a scan lie within σ_i of a point decoded so far (2) and how many scans
+    /// the encoder held when they were tested.
+    struct EarlierMarks {
+        std::vector<std::uint8_t> covered;
+        std::size_t scans = 0;
+    };
+    /// Tests `scan` against every decoded point so far (consolidates first).
+    EarlierMarks mark_earlier(const Scan& scan, std::span<const double> sigmas);
+    /// add_scan without instances, given its marks; the unmarked points are tested against the
+    /// scans added since mark_earlier (with no consolidate() in between, else logic_error).
+    const CompactScanReport& add_scan_marked(const Scan& scan,
+                                             std::span<const double> sigmas,
+                                             double alpha_rad,
+                                             double lambda,
+                                             EarlierMarks marks);
+    /// Appends a scan another process coded: its record, residual and report as it made them.
+    void add_coded_scan(io::R3dScan info, codec::ResidualScan residual, CompactScanReport report);
+    /// Moves the scans added by add_scan_marked and add_coded_scan into the cross-scan index
+    /// proper (kept apart until then so that add_scan_marked tests against them alone).
+    void consolidate();
+    /// The file so far (scans, residuals, reports), before finish().
+    const CompactResult& so_far() const;
+
 private:
     struct State;
     std::unique_ptr<State> state_;

@@ -145,6 +145,11 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
     CompressOutcome out;
     out.compact = encoder.finish();
     out.codec_s = seconds_since(t0);
+    complete_direct_outcome(out);
+    return out;
+}
+
+void complete_direct_outcome(CompressOutcome& out) {
     out.direct_bytes = out.compact.bytes.size();
     count_inliers(out);
     out.bits_per_point_direct =
@@ -152,7 +157,6 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
                              static_cast<double>(out.points)
                        : 0.0;
     log_scans(out);
-    return out;
 }
 
 std::string compact_config_text(const PipelineConfig& config) {
@@ -212,6 +216,8 @@ CompressOutcome compress_dataset(const Dataset& data,
         e.serial = request.serial;
         e.show_progress = request.show_progress;
         e.metrics = false;  // the compact file is measured, not the model
+        e.evaluate_round = request.evaluate_round;
+        e.write_outputs = request.write_outputs;
         t0 = std::chrono::steady_clock::now();
         const std::size_t sample = config.codec.learn_sample_points;
         const bool sampled =
@@ -282,7 +288,7 @@ CompressOutcome compress_dataset(const Dataset& data,
                 progress.update(s + 1, fmt::format("{} instances", instances));
             }
             progress.finish();
-            std::filesystem::remove(scan_e.files.model);
+            if (request.write_outputs) std::filesystem::remove(scan_e.files.model);
             with_words = encoder.finish();
             instance_count = instances;
             out.codec_s += seconds_since(t0) - out.learn_s;

@@ -22,7 +22,9 @@ struct CompressRequest {
                                 ///< encode other scans with --alphabet); "" = none is written
     ResumePolicy resume = ResumePolicy::kRefuse;
     bool show_progress = true;
-    bool serial = false;  ///< the serial driver instead of the flow graph
+    bool serial = false;            ///< the serial driver instead of the flow graph
+    RoundEvaluator evaluate_round;  ///< learning rounds (empty: in process; MPI: over the ranks)
+    bool write_outputs = true;      ///< false: write no model file (MPI ranks other than 0)
 };
 
 /// The compact file and how it was made.
@@ -53,6 +55,10 @@ CompressOutcome compress_dataset(const Dataset& data,
 CompressOutcome compress_streaming(const io::ScanSource& source,
                                    const PipelineConfig& config,
                                    const CompressRequest& request);
+
+/// The totals of a file coded directly (points, inliers, bits a point) from its scan reports,
+/// and the per-scan log lines: the end of compress_streaming, shared with the MPI driver.
+void complete_direct_outcome(CompressOutcome& out);
 
 /// The config text a compact file stores: the keys that differ from the defaults of this
 /// version, as flat `section.key: value` lines (the decoder needs none of them); the `run`

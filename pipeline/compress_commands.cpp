@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +21,8 @@
 #include "pipeline/cli.hpp"
 #include "pipeline/compact.hpp"
 #include "pipeline/compress.hpp"
+#include "pipeline/distributed.hpp"
+#include "pipeline/mpi.hpp"
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/sanity.hpp"
@@ -70,7 +73,10 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         validate(config, "--target-inliers");
     }
     check_output_path(o.out);
-    const OutputLock lock(o.out);
+    // In an MPI job rank 0 writes (and claims) the outputs; every rank computes the same file.
+    const mpi::Communicator& comm = mpi::world();
+    std::optional<OutputLock> lock;
+    if (comm.rank() == 0) lock.emplace(o.out);
     const auto t0 = std::chrono::steady_clock::now();
     CompressRequest request;
     request.input_path = o.input;
@@ -79,15 +85,25 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     request.resume = o.resume ? ResumePolicy::kRequire : ResumePolicy::kRefuse;
     request.show_progress = !global.quiet;
     request.serial = o.serial;
+    request.write_outputs = comm.rank() == 0;
+    request.show_progress = request.show_progress && comm.rank() == 0;
+    if (comm.distributed()) request.evaluate_round = distributed_round_evaluator(comm);
     // Without words every scan is coded on its own (against the decoded earlier ones): the data
     // set streams through, a few scans in memory. Learning needs the data set (or its sample).
     const bool words = !o.alphabet.empty() || config.codec.words == codec::WordMode::kLearn;
     CompressOutcome outcome;
     if (!words) {
         const io::ScanSource source(o.input, config.input);
-        spdlog::info("compress {}: {} scans, streamed ({} in flight)", o.input, source.size(),
-                     config.run.scans_in_flight);
-        outcome = compress_streaming(source, config, request);
+        if (comm.distributed()) {
+            spdlog::info(
+                "compress {}: {} scans, streamed over {} MPI ranks (scan s on rank s mod {})",
+                o.input, source.size(), comm.size(), comm.size());
+            outcome = compress_distributed(source, config, request, comm);
+        } else {
+            spdlog::info("compress {}: {} scans, streamed ({} in flight)", o.input, source.size(),
+                         config.run.scans_in_flight);
+            outcome = compress_streaming(source, config, request);
+        }
     } else {
         const Dataset data = io::read_dataset(o.input, config.input);
         spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(),
@@ -95,6 +111,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         warn_about_settings(data, config);
         outcome = compress_dataset(data, config, request);
     }
+    if (comm.rank() != 0) return 0;  // rank 0 writes the file
     std::uint64_t alphabet_file_bytes = 0;
     io::R3dFile file = outcome.compact.file;
     std::vector<std::uint8_t> bytes = outcome.compact.bytes;

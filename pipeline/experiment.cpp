@@ -235,7 +235,7 @@ ExperimentResult run_experiment(const Experiment& e,
                                 const Dataset& data,
                                 const std::string& data_path) {
     // Refused at once, not after minutes of learning at the first checkpoint or the end.
-    const auto claim = claim_outputs(e);
+    const auto claim = e.write_outputs ? claim_outputs(e) : nullptr;
     check_estimate(
         estimate_learning(data.total_points(),
                           static_cast<unsigned>(tbb::this_task_arena::max_concurrency())),
@@ -267,6 +267,7 @@ ExperimentResult run_experiment(const Experiment& e,
     options.show_progress = e.show_progress;
     options.fixed_alphabet = alphabet.get();
     options.metrics = e.metrics;
+    options.evaluate_round = e.evaluate_round;
     std::unique_ptr<io::Checkpoint> resume;
     if (!alphabet) {  // encoding has no rounds, so nothing to checkpoint
         options.checkpoints.path = e.files.checkpoint.empty() ? e.files.model.string() + ".ckpt"
@@ -277,6 +278,7 @@ ExperimentResult run_experiment(const Experiment& e,
                                               : "continue with --resume";
         resume = checkpoint_to_resume(e, options.checkpoints.path, config, data);
         options.checkpoints.resume = resume.get();
+        if (!e.write_outputs) options.checkpoints.path.clear();  // rank 0 writes checkpoints
         install_interrupt_handlers();
         if (e.interrupt_after_round > 0)
             options.on_round = [k = e.interrupt_after_round](const RoundRecord& r,
@@ -293,10 +295,12 @@ ExperimentResult run_experiment(const Experiment& e,
                  : fmt::format(", {} candidates ({} per round)", config.learning.max_candidates,
                                config.learning.candidates_per_round));
     RunResult run = e.serial ? run_serial(data, config, options) : run_graph(data, config, options);
-    write_views(e, run.file, run.reconstruction, data, config);
-    io::write_model_file(e.files.model.string(), run.file);
-    // The model file is complete (written via .tmp and renamed): the checkpoint has served.
-    if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
+    if (e.write_outputs) {
+        write_views(e, run.file, run.reconstruction, data, config);
+        io::write_model_file(e.files.model.string(), run.file);
+        // The model file is complete (written via .tmp and renamed): the checkpoint has served.
+        if (!options.checkpoints.path.empty()) std::filesystem::remove(options.checkpoints.path);
+    }
     const Metrics& m = run.file.metrics;
     spdlog::info("{}: wrote {}; features: {} ({} interest, {} uniform)", e.name,
                  e.files.model.string(), run.feature_count, run.features.interest,

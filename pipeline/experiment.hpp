@@ -104,6 +104,13 @@ struct Experiment {
     /// For tests: raise SIGINT right after this learning round, so an interruption happens at a
     /// known point (0 = never). Only for runs that checkpoint (learning, not encoding).
     std::size_t interrupt_after_round = 0;
+    /// How a learning round's candidates are evaluated (empty: in this process); an MPI job
+    /// shares them over its ranks (pipeline/distributed.hpp).
+    RoundEvaluator evaluate_round;
+    /// false: the run writes nothing (no model file, checkpoint or pictures) and claims no
+    /// output; the ranks of an MPI job other than 0, which compute the same model (a checkpoint
+    /// to resume from is still read).
+    bool write_outputs = true;
 };
 
 /// What a run left behind.

@@ -96,8 +96,11 @@ public:
         // One node whose body runs tbb::parallel_for over the round's candidates (slot i for
         // candidate i), so the result does not depend on the thread count.
         flow::function_node<BatchMsg, EvaluatedMsg> evaluate(
-            g, flow::serial,
-            [&](const BatchMsg& b) { return EvaluatedMsg{learner_->evaluate(b.candidates)}; });
+            g, flow::serial, [&](const BatchMsg& b) {
+                return EvaluatedMsg{options_.evaluate_round
+                                        ? options_.evaluate_round(*learner_, b.candidates)
+                                        : learner_->evaluate(b.candidates)};
+            });
         flow::function_node<EvaluatedMsg, RoundMsg> accept(g, flow::serial,
                                                            [&](const EvaluatedMsg& e) {
                                                                session_->complete(e.terms);

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "pipeline/mpi.hpp"
 #include "pipeline/random.hpp"
 
 namespace recur3d::pipeline {
@@ -18,6 +19,13 @@ extern "C" void on_signal(int sig) { g_interrupt_signal.store(sig); }
 }  // namespace
 
 void install_interrupt_handlers() {
+    // In an MPI job rank 0 acts on the signal (checkpoint, then it ends the job); the other
+    // ranks carry on until then, so that rank 0 is not killed while it writes.
+    if (mpi::world().rank() != 0) {
+        std::signal(SIGINT, SIG_IGN);
+        std::signal(SIGTERM, SIG_IGN);
+        return;
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 }

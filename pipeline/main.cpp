@@ -15,6 +15,7 @@
 #include "io/memory_limit.hpp"
 #include "pipeline/cli.hpp"
 #include "pipeline/learning_session.hpp"
+#include "pipeline/mpi.hpp"
 
 namespace {
 
@@ -75,6 +76,9 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 int main(int argc, char** argv) {
     using namespace recur3d::pipeline;
+    // MPI only when mpirun or srun started this process; otherwise a job of one (pipeline/mpi).
+    const mpi::Session mpi_session(argc, argv);
+    const mpi::Communicator& comm = mpi::world();
     CLI::App app{"recur3d: compact models of 3D laser range data (Ruhnke et al., IROS 2010)"};
     app.require_subcommand(1);
     app.fallthrough();  // global flags are also accepted after the subcommand name
@@ -108,6 +112,11 @@ int main(int argc, char** argv) {
     spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
     spdlog::set_level(global.quiet ? spdlog::level::warn
                                    : (global.verbose ? spdlog::level::debug : spdlog::level::info));
+    if (comm.distributed()) {
+        // Rank 0 logs the run; the others only what goes wrong (or everything with --verbose).
+        spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] [%^%l%$] [rank {}] %v", comm.rank()));
+        if (comm.rank() != 0 && !global.verbose) spdlog::set_level(spdlog::level::warn);
+    }
 
     if (!global.max_memory.empty()) {
         const auto bytes = recur3d::io::parse_byte_size(global.max_memory);
@@ -125,29 +134,37 @@ int main(int argc, char** argv) {
     const int threads = global.threads > 0 ? global.threads : tbb::info::default_concurrency();
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                               static_cast<std::size_t>(threads));
-    try {
-        return action ? action() : 2;
-    } catch (const Interrupted& e) {
-        spdlog::warn("{}", e.what());
-        return 128 + g_interrupt_signal.load();
-    } catch (const UsageError& e) {
-        spdlog::error("{}", e.what());
-        return 2;
-    } catch (const std::bad_alloc&) {
-        // Readers check what a file declares against --max-memory first; this is what is left:
-        // an estimate that fell short, or a machine with less free memory than RAM.
-        spdlog::error(
-            "{}: out of memory{} (std::bad_alloc); the input is too large for this "
-            "machine's free memory (--max-memory {})",
-            command_line(argc, argv), failed_allocation_text(),
-            recur3d::io::format_bytes(recur3d::io::memory_limit()));
-        return 1;
-    } catch (const std::length_error& e) {
-        spdlog::error("{}: a size beyond what this machine can address was asked for{} ({})",
-                      command_line(argc, argv), failed_allocation_text(), e.what());
-        return 1;
-    } catch (const std::exception& e) {
-        spdlog::error("{}", e.what());
-        return 1;
+    const int rc = [&]() -> int {
+        try {
+            return action ? action() : 2;
+        } catch (const Interrupted& e) {
+            spdlog::warn("{}", e.what());
+            return 128 + g_interrupt_signal.load();
+        } catch (const UsageError& e) {
+            spdlog::error("{}", e.what());
+            return 2;
+        } catch (const std::bad_alloc&) {
+            // Readers check what a file declares against --max-memory first; this is what is left:
+            // an estimate that fell short, or a machine with less free memory than RAM.
+            spdlog::error(
+                "{}: out of memory{} (std::bad_alloc); the input is too large for this "
+                "machine's free memory (--max-memory {})",
+                command_line(argc, argv), failed_allocation_text(),
+                recur3d::io::format_bytes(recur3d::io::memory_limit()));
+            return 1;
+        } catch (const std::length_error& e) {
+            spdlog::error("{}: a size beyond what this machine can address was asked for{} ({})",
+                          command_line(argc, argv), failed_allocation_text(), e.what());
+            return 1;
+        } catch (const std::exception& e) {
+            spdlog::error("{}", e.what());
+            return 1;
+        }
+    }();
+    // A failed rank ends the whole job at once: the others would wait for it for ever.
+    if (rc != 0 && comm.distributed()) {
+        spdlog::error("{} failed (exit {}): ending the job", mpi::rank_label(), rc);
+        comm.abort(rc);
     }
+    return rc;
 }

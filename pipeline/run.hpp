@@ -3,7 +3,9 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "io/model_file.hpp"
 #include "pipeline/config.hpp"
@@ -14,6 +16,11 @@
 
 namespace recur3d::pipeline {
 
+/// Evaluates a learning round: slot i holds the BIC terms of A ∪ {batch[i]}. Empty = the
+/// learner's own evaluate(); pipeline/distributed.hpp shares the candidates over MPI ranks.
+using RoundEvaluator = std::function<std::vector<BicTerms>(const AlphabetLearner& learner,
+                                                           std::span<const std::uint32_t> batch)>;
+
 /// What a learn or encode run needs besides the config.
 struct RunOptions {
     std::string input_path;                    ///< recorded in the model file
@@ -22,6 +29,7 @@ struct RunOptions {
     RoundCallback on_round;                    ///< after every learning round
     CheckpointOptions checkpoints;             ///< checkpoint file, interval, state to resume from
     bool metrics = true;  ///< the model's metrics (inliers, outliers, rates); compress skips them
+    RoundEvaluator evaluate_round;  ///< how a round's candidates are evaluated (empty: in-process)
 };
 
 /// What a run produces: the model file contents and R̂ (for the PLY).

@@ -32,7 +32,10 @@ RunResult run_serial(const Dataset& data, const PipelineConfig& config, const Ru
     if (options.fixed_alphabet == nullptr) {
         LearningSession session(learner, config, data, options.input_path, options.show_progress,
                                 options.on_round, options.checkpoints);
-        while (!session.finished()) session.complete(learner.evaluate(session.next_batch()));
+        while (!session.finished())
+            session.complete(options.evaluate_round
+                                 ? options.evaluate_round(learner, session.next_batch())
+                                 : learner.evaluate(session.next_batch()));
         history = session.take_history();
     }
     detail::add_timing(result, options.fixed_alphabet ? "model" : "learning", seconds_since(t0));

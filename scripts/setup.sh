@@ -12,6 +12,7 @@ packages=(
     libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev liblzf-dev zlib1g-dev
     clang-14 libclang-rt-14-dev
     python3 python3-numpy python3-matplotlib python3-h5py draco
+    libopenmpi-dev openmpi-bin  # the MPI build (RECUR3D_MPI, issue 15) and its mpirun tests
     chromium  # the browser tests of `recur3d view` (web/README.md)
 )
 missing=()
@@ -48,7 +49,8 @@ werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 mkdir -p build
 if ! cmake -S . -B build -DCMAKE_BUILD_TYPE="$build_type" -DRECUR3D_WERROR="$werror" \
-    -DRECUR3D_BUILD_BENCHMARKS="${RECUR3D_BUILD_BENCHMARKS:-OFF}" >build/configure.log 2>&1; then
+    -DRECUR3D_BUILD_BENCHMARKS="${RECUR3D_BUILD_BENCHMARKS:-OFF}" \
+    -DRECUR3D_MPI="${RECUR3D_MPI:-ON}" >build/configure.log 2>&1; then
     cat build/configure.log >&2
     echo "setup: cmake configure failed (log: build/configure.log)" >&2
     exit 1

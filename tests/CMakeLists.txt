@@ -18,6 +18,9 @@ foreach(source ${RECUR3D_TEST_SOURCES})
     target_compile_definitions(${name} PRIVATE
         RECUR3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         RECUR3D_BINARY="$<TARGET_FILE:recur3d>")
+    if(RECUR3D_MPI)
+        target_compile_definitions(${name} PRIVATE RECUR3D_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
     recur3d_set_target_properties(${name})
     add_dependencies(${name} recur3d)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
