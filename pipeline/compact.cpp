@@ -154,6 +154,17 @@ struct CompactEncoder::State {
         recent.add(points);
         recent_points.push_back(std::move(points));
     }
+    // add_scan_marked leaves its scan's decoding to the next call, so that it runs after the
+    // coded bytes went out, off the chain between scans.
+    bool decode_pending = false;
+    PointCloud decode_last() {
+        decode_pending = false;
+        return codec::decode_residual(out.file.residual.back(),
+                                      out.file.scans.back().T_world_sensor);
+    }
+    void flush_pending() {
+        if (decode_pending) add_recent(decode_last());
+    }
 };
 
 CompactEncoder::CompactEncoder(const CodecConfig& config,
@@ -194,7 +205,7 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
     io::R3dFile& f = st.out.file;
     if (sigma.size() != scan.points.size())
         throw std::invalid_argument("CompactEncoder::add_scan: one σ per point expected");
-    if (!st.recent_points.empty()) consolidate();
+    if (!st.recent_points.empty() || st.decode_pending) consolidate();
     f.scans.push_back(scan_info(scan, alpha_rad, lambda));
     const codec::ScanFrame frame = frame_of(f.scans.back());
     CompactScanReport& rep = st.out.scans.emplace_back();
@@ -275,6 +286,7 @@ const CompactScanReport& CompactEncoder::add_scan_marked(const Scan& scan,
                                                          EarlierMarks marks) {
     State& st = *state_;
     io::R3dFile& f = st.out.file;
+    st.flush_pending();
     if (sigma.size() != scan.points.size() || marks.covered.size() != scan.points.size())
         throw std::invalid_argument("CompactEncoder::add_scan_marked: one σ and mark per point");
     if (marks.scans + st.recent_points.size() != f.scans.size() && st.config.cross_scan)
@@ -299,8 +311,7 @@ const CompactScanReport& CompactEncoder::add_scan_marked(const Scan& scan,
     f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
                                                 alpha_rad, st.config.residual, &rep.residual));
     rep.residual_bytes = f.residual.back().bytes();
-    if (st.config.cross_scan)
-        st.add_recent(codec::decode_residual(f.residual.back(), scan.T_world_sensor));
+    st.decode_pending = st.config.cross_scan;
     return rep;
 }
 
@@ -309,6 +320,7 @@ void CompactEncoder::add_coded_scan(io::R3dScan info,
                                     CompactScanReport report) {
     State& st = *state_;
     io::R3dFile& f = st.out.file;
+    st.flush_pending();
     f.scans.push_back(std::move(info));
     f.instances.emplace_back();
     f.residual.push_back(std::move(residual));
@@ -320,6 +332,7 @@ void CompactEncoder::add_coded_scan(io::R3dScan info,
 void CompactEncoder::consolidate() {
     State& st = *state_;
     for (const PointCloud& p : st.recent_points) st.earlier.add(p);
+    if (st.decode_pending) st.earlier.add(st.decode_last());
     st.recent_points.clear();
     st.recent = DecodedIndex{};
 }

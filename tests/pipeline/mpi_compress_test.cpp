@@ -32,8 +32,8 @@ int run_mpi(int ranks, const std::string& args, const fs::path& log, const std::
     // Root in CI containers needs Open MPI's consent; a waiting rank sleeps (pipeline/mpi.cpp),
     // so oversubscribing the two cores costs little.
     const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + env +
-                            " " + kMpiexec + " --oversubscribe -np " + std::to_string(ranks) +
-                            " " + RECUR3D_BINARY + " " + args + " >" + log.string() + " 2>&1";
+                            " " + kMpiexec + " --oversubscribe -np " + std::to_string(ranks) + " " +
+                            RECUR3D_BINARY + " " + args + " >" + log.string() + " 2>&1";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -101,8 +101,8 @@ TEST_F(MpiCompress, LearnedWordsGiveTheSameModelAndFile) {
         const std::string stem = "learn_np" + std::to_string(ranks);
         const fs::path out = dir_ / (stem + ".r3d");
         const fs::path log = dir_ / (stem + ".log");
-        ASSERT_EQ(run_mpi(ranks, "compress -q --input " + scene() + " --out " + out.string() + learn,
-                          log),
+        ASSERT_EQ(run_mpi(ranks,
+                          "compress -q --input " + scene() + " --out " + out.string() + learn, log),
                   0)
             << test::file_bytes(log);
         EXPECT_EQ(test::file_bytes(out), test::file_bytes(one)) << ranks << " ranks";
