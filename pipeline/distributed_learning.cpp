@@ -1,6 +1,10 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
+#include <spdlog/spdlog.h>
+
+#include <chrono>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -30,8 +34,33 @@ double from_bits(std::uint64_t b) {
 
 }  // namespace
 
+namespace {
+
+// What this rank did over the rounds, logged when the run drops its evaluator (the cost model in
+// docs/performance.md; ranks other than 0 log it with --verbose).
+struct RoundStats {
+    std::size_t rounds = 0;
+    std::size_t candidates = 0;  // evaluated on this rank
+    std::size_t bytes = 0;       // all-gathered, every rank's slots
+    double evaluate_s = 0.0;
+    double gather_s = 0.0;  // the all-gather, including waiting for the slowest rank
+    ~RoundStats() {
+        if (rounds > 0)
+            spdlog::info(
+                "learning over MPI ranks: {} {} rounds, {} candidates evaluated here in {:.2f} s, "
+                "{:.2f} s in the all-gathers ({} B of results, {:.0f} B a round)",
+                mpi::rank_label(), rounds, candidates, evaluate_s, gather_s, bytes,
+                static_cast<double>(bytes) / static_cast<double>(rounds));
+    }
+};
+
+}  // namespace
+
 RoundEvaluator distributed_round_evaluator(const mpi::Communicator& comm) {
-    return [&comm](const AlphabetLearner& learner, std::span<const std::uint32_t> batch) {
+    auto stats = std::make_shared<RoundStats>();
+    return [&comm, stats](const AlphabetLearner& learner, std::span<const std::uint32_t> batch) {
+        using Clock = std::chrono::steady_clock;
+        const auto t0 = Clock::now();
         const auto ranks = static_cast<std::size_t>(comm.size());
         const auto me = static_cast<std::size_t>(comm.rank());
         // Slots i ≡ me (mod N): round robin, so a round of fewer candidates than ranks still
@@ -51,7 +80,14 @@ RoundEvaluator distributed_round_evaluator(const mpi::Communicator& comm) {
             put(bytes, t.covered);
             put(bytes, bits(t.bic));
         }
+        const auto t1 = Clock::now();
         const auto all = comm.all_gather(bytes);
+        const auto t2 = Clock::now();
+        ++stats->rounds;
+        stats->candidates += mine.size();
+        stats->bytes += batch.size() * kBytesPerCandidateTerms;
+        stats->evaluate_s += std::chrono::duration<double>(t1 - t0).count();
+        stats->gather_s += std::chrono::duration<double>(t2 - t1).count();
         std::vector<BicTerms> out(batch.size());
         for (std::size_t r = 0; r < ranks; ++r) {
             const std::size_t expected = (batch.size() + ranks - 1 - r) / ranks;
