@@ -10,8 +10,6 @@
 #include <string>
 #include <thread>
 
-#include "pipeline/learning_session.hpp"
-
 #ifdef RECUR3D_MPI
 // The C API only: Open MPI's mpi.h would pull in its deprecated C++ bindings (libmpi_cxx).
 #define OMPI_SKIP_MPICXX 1
@@ -38,14 +36,12 @@ int to_int(std::size_t n, const char* what) {
 }
 
 // Polls `done` with sleeps growing from 20 µs to 1 ms: MPI_Wait would spin on the core. A signal
-// (SIGTERM from srun or mpirun before the time limit, SIGINT) ends the wait with Interrupted.
+// does not end the wait: the peers are alive (a dead one ends the job through mpirun or srun),
+// and a learning run checks for the signal after the round, with its checkpoint.
 template <class Done>
-void wait_polling(Done&& done, const char* what) {
+void wait_polling(Done&& done) {
     auto pause = std::chrono::microseconds(20);
     while (!done()) {
-        if (const int sig = g_interrupt_signal.load(); sig != 0)
-            throw Interrupted(std::string("interrupted by signal ") + std::to_string(sig) +
-                              " while waiting for " + what + " (" + rank_label() + ")");
         std::this_thread::sleep_for(pause);
         pause = std::min(pause * 2, std::chrono::microseconds(1000));
     }
@@ -108,13 +104,11 @@ void Communicator::send([[maybe_unused]] int to,
     check(MPI_Isend(bytes.data(), to_int(bytes.size(), "send"), MPI_BYTE, to, tag, MPI_COMM_WORLD,
                     &req),
           "MPI_Isend");
-    wait_polling(
-        [&] {
-            int flag = 0;
-            check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
-            return flag != 0;
-        },
-        "a send to complete");
+    wait_polling([&] {
+        int flag = 0;
+        check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
+        return flag != 0;
+    });
     sent_ += bytes.size();
     ++messages_;
 #else
@@ -128,13 +122,11 @@ std::vector<std::uint8_t> Communicator::receive([[maybe_unused]] int from,
     if (size_ < 2) throw std::logic_error("Communicator::receive in a job of one");
     MPI_Message msg = MPI_MESSAGE_NULL;
     MPI_Status status;
-    wait_polling(
-        [&] {
-            int flag = 0;
-            check(MPI_Improbe(from, tag, MPI_COMM_WORLD, &flag, &msg, &status), "MPI_Improbe");
-            return flag != 0;
-        },
-        ("a message from rank " + std::to_string(from)).c_str());
+    wait_polling([&] {
+        int flag = 0;
+        check(MPI_Improbe(from, tag, MPI_COMM_WORLD, &flag, &msg, &status), "MPI_Improbe");
+        return flag != 0;
+    });
     int count = 0;
     MPI_Get_count(&status, MPI_BYTE, &count);
     std::vector<std::uint8_t> bytes(static_cast<std::size_t>(count));
@@ -151,21 +143,19 @@ std::vector<std::vector<std::uint8_t>> Communicator::all_gather(
     if (size_ < 2) return {std::vector<std::uint8_t>(bytes.begin(), bytes.end())};
 #ifdef RECUR3D_MPI
     const auto n = static_cast<std::size_t>(size_);
-    const auto wait = [](MPI_Request& req, const char* what) {
-        wait_polling(
-            [&] {
-                int flag = 0;
-                check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
-                return flag != 0;
-            },
-            what);
+    const auto wait = [](MPI_Request& req) {
+        wait_polling([&] {
+            int flag = 0;
+            check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
+            return flag != 0;
+        });
     };
     int mine = to_int(bytes.size(), "all_gather");
     std::vector<int> counts(n), offsets(n);
     MPI_Request req = MPI_REQUEST_NULL;
     check(MPI_Iallgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD, &req),
           "MPI_Iallgather");
-    wait(req, "the other ranks (all_gather)");
+    wait(req);
     std::size_t total = 0;
     for (std::size_t r = 0; r < n; ++r) {
         offsets[r] = to_int(total, "all_gather");
@@ -175,7 +165,7 @@ std::vector<std::vector<std::uint8_t>> Communicator::all_gather(
     check(MPI_Iallgatherv(bytes.data(), mine, MPI_BYTE, all.data(), counts.data(), offsets.data(),
                           MPI_BYTE, MPI_COMM_WORLD, &req),
           "MPI_Iallgatherv");
-    wait(req, "the other ranks (all_gather)");
+    wait(req);
     std::vector<std::vector<std::uint8_t>> out(n);
     for (std::size_t r = 0; r < n; ++r)
         out[r].assign(all.begin() + offsets[r], all.begin() + offsets[r] + counts[r]);
@@ -193,13 +183,11 @@ void Communicator::barrier() const {
     if (size_ < 2) return;
     MPI_Request req = MPI_REQUEST_NULL;
     check(MPI_Ibarrier(MPI_COMM_WORLD, &req), "MPI_Ibarrier");
-    wait_polling(
-        [&] {
-            int flag = 0;
-            check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
-            return flag != 0;
-        },
-        "the other ranks (barrier)");
+    wait_polling([&] {
+        int flag = 0;
+        check(MPI_Test(&req, &flag, MPI_STATUS_IGNORE), "MPI_Test");
+        return flag != 0;
+    });
 #endif
 }
 
