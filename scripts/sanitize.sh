@@ -5,8 +5,13 @@
 #  1. build-asan: clang-14 with ASan+UBSan and libFuzzer coverage (-DRECUR3D_FUZZ=ON, -O1); the
 #     unit tests and the replay of every fuzz corpus under the sanitizers;
 #  2. a short fuzz pass: every target for RECUR3D_FUZZ_SECONDS (default 30) s, from the seeds;
-#  3. build-tsan: ThreadSanitizer, the flow-graph tests only.
-# Environment: RECUR3D_FUZZ_SECONDS (0 skips the fuzz pass), RECUR3D_TSAN=0 skips step 3,
+#  3. build-tsan, opt-in (RECUR3D_TSAN=1): ThreadSanitizer, the flow-graph tests only. Debian's
+#     libtbb is not built with TSan, so TSan cannot see the synchronisation inside it (a task
+#     spawned by libtbb "races" with the main thread's writes before the spawn): every graph
+#     test reports such races in TBB's task hand-over and in our task bodies' reads of data the
+#     main thread wrote before the parallel loop. tests/tsan.supp silences the hand-over inside
+#     TBB; the rest needs a libtbb built with -fsanitize=thread, which Debian does not ship.
+# Environment: RECUR3D_FUZZ_SECONDS (0 skips the fuzz pass), RECUR3D_TSAN=1 runs step 3,
 # RECUR3D_ASAN_EXCLUDE (a ctest -E regex of tests too slow under ASan; default below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +21,7 @@ werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp}"
 # HDF5 leaks a few kB inside the library on corrupt files (tests/fuzz/lsan.supp).
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0}"
 
@@ -62,7 +67,7 @@ if [ "$seconds" != 0 ]; then
     echo "sanitize: fuzz pass (${seconds} s per target) found nothing in $((t3 - t2)) s"
 fi
 
-if [ "${RECUR3D_TSAN:-1}" != 0 ]; then
+if [ "${RECUR3D_TSAN:-0}" != 0 ]; then
     t3=$(date +%s)
     # The tests whose code runs in the TBB flow graph (pipeline/graph.cpp) and its parallel nodes.
     tsan_tests=(graph_multiscan_test run_test)
