@@ -98,3 +98,4 @@ render:
   background: 250
   depth_fade: 0.35
   edge_shading: 1.0
+  colour: word

@@ -88,11 +88,18 @@ ColoredPly read_ply_colored(const std::string& path) {
                        std::string(line.substr(0, 60)) + "'");
     enum { kNone, kAscii, kLittle, kBig } format = kNone;
     std::vector<Element> elements;
+    std::vector<std::string> out_comments;
     bool has_end = false;
     while (lines.next(line)) {
         const auto tok = split_tokens(line);
         const std::string at = "line " + std::to_string(lines.line_number()) + ": ";
-        if (tok.empty() || tok[0] == "comment" || tok[0] == "obj_info") continue;
+        if (!tok.empty() && tok[0] == "comment") {
+            const std::size_t at_text = line.find("comment") + 7;
+            out_comments.emplace_back(
+                line.size() > at_text + 1 ? std::string(line.substr(at_text + 1)) : std::string());
+            continue;
+        }
+        if (tok.empty() || tok[0] == "obj_info") continue;
         if (tok[0] == "end_header") {
             has_end = true;
             break;
@@ -149,6 +156,7 @@ ColoredPly read_ply_colored(const std::string& path) {
     if (slot[0] < 0 || slot[1] < 0 || slot[2] < 0)
         fail(path, "expected vertex properties x, y and z, found some missing");
     ColoredPly out;
+    out.comments = std::move(out_comments);
     out.has_colour = slot[3] >= 0 && slot[4] >= 0 && slot[5] >= 0;
     out.points.resize(vertex->count);
     if (out.has_colour) out.rgb.resize(vertex->count);

@@ -16,6 +16,7 @@ struct ColoredPly {
     PointCloud points;                             ///< x y z as stored (file frame, file units)
     std::vector<std::array<std::uint8_t, 3>> rgb;  ///< one per point; empty if has_colour false
     bool has_colour = false;                       ///< the vertices carry red, green and blue
+    std::vector<std::string> comments;             ///< header comment lines, without "comment "
 };
 
 /// Reads vertex x y z (float or double) and, if all three are present, red green blue (uchar;

@@ -39,25 +39,21 @@ Evaluation evaluate_model(const io::ModelFile& model,
     return e;
 }
 
-std::uint32_t most_frequent_word(const Model& model, std::size_t alphabet_size) {
-    std::vector<std::size_t> count(alphabet_size, 0);
-    for (const Instance& i : model.instances)
-        if (i.word < alphabet_size) ++count[i.word];
-    std::uint32_t best = kNoWord;
-    for (std::size_t w = 0; w < alphabet_size; ++w)
-        if (count[w] > 0 && (best == kNoWord || count[w] > count[best]))
-            best = static_cast<std::uint32_t>(w);
-    return best;
+std::uint32_t most_frequent_word(const Alphabet& alphabet, const Model& model) {
+    const std::vector<WordShare> shares = word_shares(alphabet, model);
+    return shares.empty() ? kNoWord : shares.front().word;
 }
 
-ColouredCloud colour_reconstruction(const Reconstruction& r,
-                                    std::uint32_t most_frequent,
-                                    const PointCloud* uncovered) {
+ColouredCloud colour_reconstruction(const io::ModelFile& model,
+                                    const Reconstruction& r,
+                                    const PointCloud* uncovered,
+                                    ColourScheme scheme) {
     ColouredCloud out;
     out.points = r.points;
-    out.rgb.reserve(r.points.size() + (uncovered ? uncovered->size() : 0));
-    for (std::size_t i = 0; i < r.points.size(); ++i)
-        out.rgb.push_back(r.word[i] == most_frequent ? kMostFrequentColour : kOtherWordColour);
+    Colouring c = colour_words(model.alphabet, model.model, r.points, r.word, scheme,
+                               uncovered != nullptr ? uncovered->size() : 0);
+    out.rgb = std::move(c.rgb);
+    out.legend = std::move(c.legend);
     if (uncovered != nullptr) {
         out.points.insert(out.points.end(), uncovered->begin(), uncovered->end());
         out.rgb.insert(out.rgb.end(), uncovered->size(), kUncoveredColour);

@@ -9,6 +9,7 @@
 
 #include "io/model_file.hpp"
 #include "pipeline/config.hpp"
+#include "render/palette.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/metrics.hpp"
 #include "stages/reconstruction.hpp"
@@ -32,22 +33,25 @@ Evaluation evaluate_model(const io::ModelFile& model,
 /// The config a model file was made with (its "config" attribute).
 PipelineConfig model_config(const io::ModelFile& model, const std::string& path);
 
-/// Colours as in the paper's figures: the most frequent word yellow, other words blue.
-inline constexpr std::array<std::uint8_t, 3> kMostFrequentColour{255, 210, 0};
-inline constexpr std::array<std::uint8_t, 3> kOtherWordColour{40, 110, 230};
-inline constexpr std::array<std::uint8_t, 3> kUncoveredColour{0, 0, 0};
+/// Colours as in the paper's figures: the most used word yellow, other words blue.
+inline constexpr Rgb kMostFrequentColour = kPaperMostUsedColour;
+inline constexpr Rgb kOtherWordColour = kPaperOtherColour;
 
-/// The word with the most instances (ties to the lower id); kNoWord for an empty model.
-std::uint32_t most_frequent_word(const Model& model, std::size_t alphabet_size);
+/// The most used word: the largest share of R̂'s points, instances × word size (ties to the
+/// lower id; render/palette.hpp says why not the instance count); kNoWord for an empty model.
+std::uint32_t most_frequent_word(const Alphabet& alphabet, const Model& model);
 
-/// R̂ coloured by word, plus (if `uncovered` is given) those points appended in black.
+/// R̂ coloured by `scheme` (render/palette.hpp), plus (if `uncovered` is given) those points
+/// appended in black, and the legend that says what the colours mean.
 struct ColouredCloud {
     PointCloud points;
-    std::vector<std::array<std::uint8_t, 3>> rgb;
+    std::vector<Rgb> rgb;
+    Legend legend;
 };
-ColouredCloud colour_reconstruction(const Reconstruction& r,
-                                    std::uint32_t most_frequent,
-                                    const PointCloud* uncovered);
+ColouredCloud colour_reconstruction(const io::ModelFile& model,
+                                    const Reconstruction& r,
+                                    const PointCloud* uncovered,
+                                    ColourScheme scheme);
 
 /// Original points with no R̂ point within factor·σ_i.
 PointCloud uncovered_points(const PointCloud& data,

@@ -60,26 +60,29 @@ void write_views(const Experiment& e,
         return;
     PictureOptions picture = e.picture;
     picture.render = config.render;
+    picture.sensor_z_m = mean_sensor_z(data);
     std::vector<std::string> written;
     if (!files.ply.empty() || !files.recon_png.empty() || !files.original_png.empty()) {
         const DataCloud cloud(data);
+        picture.ceiling_reference = &cloud.points();  // both pictures cut at the same height
         PointCloud uncovered;
         if (e.ply_uncovered) {
             const auto sigmas = compute_sigmas(data, config.likelihood);
             // Black = data points that no R̂ point explains within one beam spacing (2σ_i).
             uncovered = uncovered_points(cloud.points(), sigmas, r.points, 2.0);
         }
-        const ColouredCloud coloured =
-            colour_reconstruction(r, most_frequent_word(file.model, file.alphabet.words.size()),
-                                  e.ply_uncovered ? &uncovered : nullptr);
+        const ColouredCloud coloured = colour_reconstruction(
+            file, r, e.ply_uncovered ? &uncovered : nullptr, config.render.colour);
         if (!files.ply.empty()) {
+            const std::vector<std::string> comments = legend_comments(coloured.legend);
             io::write_ply(files.ply.string(), coloured.points, &coloured.rgb,
-                          io::PlyEncoding::kBinaryLittleEndian);
+                          io::PlyEncoding::kBinaryLittleEndian, &comments);
             written.push_back(fmt::format("{} ({} points)", files.ply.filename().string(),
                                           coloured.points.size()));
         }
         if (!files.recon_png.empty()) {
-            write_picture(files.recon_png, render_cloud(coloured.points, coloured.rgb, picture));
+            write_picture(files.recon_png,
+                          render_cloud(coloured.points, coloured.rgb, picture, &coloured.legend));
             written.push_back(files.recon_png.filename().string());
         }
         if (!files.original_png.empty()) {
@@ -89,7 +92,8 @@ void write_views(const Experiment& e,
     }
     if (!files.words_png.empty()) {
         const int tile = 200;
-        write_picture(files.words_png, render_word_gallery(file, e.gallery_words, tile));
+        write_picture(files.words_png,
+                      render_word_gallery(file, e.gallery_words, tile, config.render.colour));
         written.push_back(files.words_png.filename().string());
     }
     spdlog::info("{}: wrote {}", e.name, fmt::join(written, ", "));

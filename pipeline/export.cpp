@@ -97,10 +97,11 @@ void export_dataset(const std::string& path, const Dataset& data, const std::str
 void export_cloud(const std::string& path,
                   const PointCloud& points,
                   const std::vector<std::array<std::uint8_t, 3>>* rgb,
-                  const std::string& config_yaml) {
+                  const std::string& config_yaml,
+                  const std::vector<std::string>* ply_comments) {
     const ExportFormat format = format_of(path);
     if (format == ExportFormat::kPly) {
-        io::write_ply(path, points, rgb, io::PlyEncoding::kBinaryLittleEndian);
+        io::write_ply(path, points, rgb, io::PlyEncoding::kBinaryLittleEndian, ply_comments);
         return;
     }
     if (rgb != nullptr)

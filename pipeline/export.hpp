@@ -26,10 +26,12 @@ void check_export_format(const std::string& path);
 void export_dataset(const std::string& path, const Dataset& data, const std::string& config_yaml);
 
 /// Writes a world-frame cloud as its extension says; `rgb` (one per point, may be null) is kept
-/// in PLY only (the PCD and XYZ writers and data sets hold plain points: logged once).
+/// in PLY only (the PCD and XYZ writers and data sets hold plain points: logged once), and so
+/// are `ply_comments` (header comment lines, may be null; e.g. what the colours mean).
 void export_cloud(const std::string& path,
                   const PointCloud& points,
                   const std::vector<std::array<std::uint8_t, 3>>* rgb,
-                  const std::string& config_yaml);
+                  const std::string& config_yaml,
+                  const std::vector<std::string>* ply_comments = nullptr);
 
 }  // namespace recur3d::pipeline

@@ -15,6 +15,7 @@
 #include "pipeline/experiment.hpp"
 #include "pipeline/export.hpp"
 #include "pipeline/paths.hpp"
+#include "pipeline/render_command.hpp"
 #include "stages/data_cloud.hpp"
 
 namespace recur3d::pipeline {
@@ -31,8 +32,9 @@ struct ModelCommandOptions {
     bool seed_given = false;
     bool serial = false;
     bool json = false;
-    bool plain = false;      // reconstruct: no colours
-    std::string checkpoint;  // "" = OUT.ckpt
+    bool plain = false;           // reconstruct: no colours
+    std::string colour = "word";  // reconstruct: render/palette.hpp's ColourScheme
+    std::string checkpoint;       // "" = OUT.ckpt
     std::size_t checkpoint_every = RunConfig{}.checkpoint_every;
     bool checkpoint_every_given = false;
     bool resume = false;
@@ -51,15 +53,17 @@ Dataset load_input(const std::string& path, const PipelineConfig& config) {
     return data;
 }
 
-// In the format the extension names; colours (PLY only) unless `plain`.
+// In the format the extension names; colours and what they mean (PLY only) unless plain.
 void write_reconstruction(const std::string& path,
                           const io::ModelFile& model,
                           const Reconstruction& r,
                           const PointCloud* uncovered,
-                          bool plain) {
-    const auto coloured = colour_reconstruction(
-        r, most_frequent_word(model.model, model.alphabet.words.size()), uncovered);
-    export_cloud(path, coloured.points, plain ? nullptr : &coloured.rgb, model.config_yaml);
+                          ColourScheme scheme) {
+    const auto coloured = colour_reconstruction(model, r, uncovered, scheme);
+    const bool plain = scheme == ColourScheme::kPlain;
+    const std::vector<std::string> comments = legend_comments(coloured.legend);
+    export_cloud(path, coloured.points, plain ? nullptr : &coloured.rgb, model.config_yaml,
+                 plain ? nullptr : &comments);
     spdlog::info("wrote {} ({} points)", path, coloured.points.size());
 }
 
@@ -92,13 +96,15 @@ int run_learn_or_encode(const ModelCommandOptions& o, const GlobalOptions& globa
 }
 
 int run_reconstruct(const ModelCommandOptions& o) {
+    const ColourScheme scheme =
+        o.plain ? ColourScheme::kPlain : parse_enum<ColourScheme>(o.colour).value();
     check_export_format(o.out);
     check_output_path(o.out);
     const OutputLock lock(o.out);
     const io::ModelFile model = io::read_model_file(o.model);
     const Reconstruction r = reconstruct(model.alphabet, model.model, model.epsilon_m);
     if (o.input.empty()) {
-        write_reconstruction(o.out, model, r, nullptr, o.plain);
+        write_reconstruction(o.out, model, r, nullptr, scheme);
         return 0;
     }
     const PipelineConfig config = model_config(model, o.model);
@@ -107,7 +113,7 @@ int run_reconstruct(const ModelCommandOptions& o) {
     const auto sigmas = compute_sigmas(data, config.likelihood);
     // Black = original points no R̂ point explains within one beam spacing (2σ_i).
     const PointCloud uncovered = uncovered_points(cloud.points(), sigmas, r.points, 2.0);
-    write_reconstruction(o.out, model, r, &uncovered, o.plain);
+    write_reconstruction(o.out, model, r, &uncovered, scheme);
     return 0;
 }
 
@@ -178,7 +184,13 @@ void register_model_commands(CLI::App& app, const GlobalOptions& global, Action&
         "reconstruct", "write the reconstruction R^ (coloured PLY, or PCD, XYZ, HDF5 points)");
     recon->add_option("--model,-m", o->model, "model file")->required()->check(CLI::ExistingFile);
     recon->add_option("--out,-o", o->out, "file to write: " + export_formats())->required();
-    recon->add_flag("--plain", o->plain, "plain points: no colours in a PLY file");
+    recon
+        ->add_option("--colour,--color", o->colour,
+                     "PLY colours: word (the 7 words with the largest share of points in the "
+                     "palette, the rest grey), paper (the most used word yellow, the rest blue), "
+                     "height, or plain (no colours); the legend goes in the header comments")
+        ->check(CLI::IsMember({"word", "paper", "height", "plain"}));
+    recon->add_flag("--plain", o->plain, "plain points: no colours (= --colour plain)");
     recon->add_option("--input,-i", o->input,
                       "original data: points not covered within 2 sigma are added in black");
     recon->callback([o, &action] { action = [o] { return run_reconstruct(*o); }; });

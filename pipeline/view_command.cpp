@@ -235,7 +235,7 @@ ViewPage model_view_page(const io::ModelFile& model,
     page.title = name + " — recur3d " + (model.command.empty() ? "model" : model.command);
     page.subtitle = "model: " + model_label + (data ? "\ninput: " + data_label : "");
     const Reconstruction r = reconstruct(model.alphabet, model.model, model.epsilon_m);
-    const std::uint32_t most = most_frequent_word(model.model, model.alphabet.words.size());
+    const std::uint32_t most = most_frequent_word(model.alphabet, model.model);
     page.most_frequent_word = most == kNoWord ? kViewNoWord : word_id16(most);
 
     if (data != nullptr) page.layers.push_back(original_layer(*data));

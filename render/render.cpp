@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "render/palette.hpp"
+
 namespace recur3d {
 namespace {
 
@@ -56,20 +58,6 @@ float coordinate_quantile(std::span<const Point3f> points, int axis, double q) {
 std::uint8_t to_byte(double value) {
     return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
 }
-
-// 3×5 glyphs of 0–9, one row per 3 bits (most significant bit = left column).
-constexpr std::array<std::array<std::uint8_t, 5>, 10> kDigitFont{{
-    {7, 5, 5, 5, 7},  // 0
-    {2, 6, 2, 2, 7},  // 1
-    {7, 1, 7, 4, 7},  // 2
-    {7, 1, 7, 1, 7},  // 3
-    {5, 5, 7, 1, 1},  // 4
-    {7, 4, 7, 1, 7},  // 5
-    {7, 4, 7, 5, 7},  // 6
-    {7, 1, 2, 2, 2},  // 7
-    {7, 5, 7, 5, 7},  // 8
-    {7, 5, 7, 1, 7},  // 9
-}};
 
 }  // namespace
 
@@ -254,20 +242,9 @@ Camera auto_camera(std::span<const Point3f> points,
 }
 
 std::vector<Rgb> height_colours(std::span<const Point3f> points) {
+    const HeightRamp ramp = height_ramp(points);
     std::vector<Rgb> out(points.size());
-    if (points.empty()) return out;
-    const double z0 = coordinate_quantile(points, 2, 0.01);
-    const double z1 = coordinate_quantile(points, 2, 0.99);
-    const double span = z1 > z0 ? z1 - z0 : 1.0;
-    constexpr double kStops[3][3] = {{55, 65, 95}, {125, 150, 130}, {230, 195, 140}};
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        const double t = std::clamp((points[i].z() - z0) / span, 0.0, 1.0);
-        const int seg = t < 0.5 ? 0 : 1;
-        const double u = t < 0.5 ? 2.0 * t : 2.0 * t - 1.0;
-        for (int ch = 0; ch < 3; ++ch)
-            out[i][static_cast<std::size_t>(ch)] =
-                to_byte(kStops[seg][ch] + u * (kStops[seg + 1][ch] - kStops[seg][ch]));
-    }
+    for (std::size_t i = 0; i < points.size(); ++i) out[i] = ramp.at(points[i].z());
     return out;
 }
 
@@ -301,34 +278,6 @@ void paste(Image& canvas, const Image& tile, int x0, int y0) {
             std::copy_n(tile.rgb.begin() + static_cast<std::ptrdiff_t>(src), 3,
                         canvas.rgb.begin() + static_cast<std::ptrdiff_t>(dst));
         }
-    }
-}
-
-void draw_digits(Image& image, std::string_view text, int x0, int y0, int scale, Rgb colour) {
-    if (scale < 1) throw std::invalid_argument("digit scale must be >= 1");
-    int pen = x0;
-    for (const char ch : text) {
-        if (ch >= '0' && ch <= '9') {
-            const auto& glyph = kDigitFont[static_cast<std::size_t>(ch - '0')];
-            for (int row = 0; row < 5; ++row) {
-                for (int col = 0; col < 3; ++col) {
-                    if (!((glyph[static_cast<std::size_t>(row)] >> (2 - col)) & 1)) continue;
-                    for (int sy = 0; sy < scale; ++sy) {
-                        for (int sx = 0; sx < scale; ++sx) {
-                            const int x = pen + col * scale + sx, y = y0 + row * scale + sy;
-                            if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
-                            const std::size_t k = 3 * (static_cast<std::size_t>(y) *
-                                                           static_cast<std::size_t>(image.width) +
-                                                       static_cast<std::size_t>(x));
-                            image.rgb[k] = colour[0];
-                            image.rgb[k + 1] = colour[1];
-                            image.rgb[k + 2] = colour[2];
-                        }
-                    }
-                }
-            }
-        }
-        pen += 4 * scale;  // 3 columns and a one-column gap
     }
 }
 

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "stages/enum_names.hpp"
 #include "stages/types.hpp"
 
 namespace recur3d {
@@ -58,6 +59,21 @@ struct Projection {
 /// the image centre. nullopt if p is nearer than camera.near_m along the axis (or behind).
 std::optional<Projection> project(const Camera& camera, const Eigen::Vector3d& p);
 
+/// How a reconstruction picture colours its points (config key render.colour, --colour).
+enum class ColourScheme {
+    kWord,    ///< the most used words (by share of R̂ points) each its own colour, the rest grey
+    kPaper,   ///< as the paper's figures: the most used word yellow, the others blue
+    kHeight,  ///< a ramp over z, with a colour bar
+    kPlain,   ///< one colour
+};
+inline constexpr EnumName<ColourScheme> kColourSchemeNames[] = {{ColourScheme::kWord, "word"},
+                                                                {ColourScheme::kPaper, "paper"},
+                                                                {ColourScheme::kHeight, "height"},
+                                                                {ColourScheme::kPlain, "plain"}};
+constexpr std::span<const EnumName<ColourScheme>> enum_names(ColourScheme) {
+    return kColourSchemeNames;
+}
+
 /// How the renderer draws points.
 struct RenderConfig {
     double point_radius_px =
@@ -68,6 +84,7 @@ struct RenderConfig {
     int background = 250;         ///< background grey level (white to light grey), 0..255
     double depth_fade = 0.35;   ///< darkening of the farthest point relative to the nearest, [0, 1)
     double edge_shading = 1.0;  ///< strength of the silhouette (eye-dome) shading; 0 = off; >= 0
+    ColourScheme colour = ColourScheme::kWord;  ///< how reconstructions are coloured
 
     template <class V>
     void visit(V& v) {
@@ -78,6 +95,7 @@ struct RenderConfig {
         v("background", background);
         v("depth_fade", depth_fade);
         v("edge_shading", edge_shading);
+        v("colour", colour);
     }
     void validate() const {
         if (!(point_radius_px > 0.0 && std::isfinite(point_radius_px)))
@@ -132,9 +150,5 @@ void paste(Image& canvas, const Image& tile, int x0, int y0);
 
 /// A canvas filled with one colour.
 Image blank_image(int width, int height, Rgb colour);
-
-/// Draws decimal digits (and nothing else: other characters are skipped as blanks) with a
-/// built-in 3×5 bitmap font, each font pixel `scale` × `scale` image pixels, top-left at (x0, y0).
-void draw_digits(Image& image, std::string_view text, int x0, int y0, int scale, Rgb colour);
 
 }  // namespace recur3d

@@ -292,8 +292,8 @@ TEST_F(CliFirstContactTest, ReconstructWritesPlyPcdXyzAndPlainPoints) {
     keep_all.drop_duplicates = false;
     const Scan coloured = io::read_ply(file("r.ply"), keep_all);
     ASSERT_GT(coloured.points.size(), 0u);
-    EXPECT_TRUE(has(test::file_bytes(file("r.ply")).substr(0, 300), "property uchar red"));
-    EXPECT_FALSE(has(test::file_bytes(file("plain.ply")).substr(0, 300), "red"));
+    EXPECT_TRUE(has(test::file_bytes(file("r.ply")).substr(0, 1500), "property uchar red"));
+    EXPECT_FALSE(has(test::file_bytes(file("plain.ply")).substr(0, 1500), "red"));
     const std::vector<Scan> others{
         io::read_ply(file("plain.ply"), keep_all), io::read_pcd(file("r.pcd"), keep_all),
         io::read_xyz(file("r.xyz"), keep_all), io::read_dataset_h5(file("r.h5")).scans.at(0)};

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <random>
 
+#include "render/text.hpp"
+
 namespace recur3d {
 namespace {
 
@@ -249,18 +251,31 @@ TEST(RenderTest, EmptyAndMismatchedInputs) {
     EXPECT_EQ(parse_camera_view("top"), CameraView::kTop);
 }
 
-TEST(RenderTest, DigitsUseTheBitmapFont) {
-    Image image = blank_image(12, 6, kWhite);
-    draw_digits(image, "17", 0, 0, 1, Rgb{0, 0, 0});
-    // "1" = rows 010 110 010 010 111 in columns 0..2; "7" = 111 001 010 010 010 at columns 4..6.
-    const char* expected[5] = {"010 111", "110 001", "010 010", "010 010", "111 010"};
-    for (int row = 0; row < 5; ++row)
-        for (int col = 0; col < 7; ++col) {
-            const char e = expected[row][col];
-            if (e == ' ') continue;
-            EXPECT_EQ(image.at(col, row) == (Rgb{0, 0, 0}), e == '1') << row << "," << col;
-        }
-    EXPECT_EQ(image.at(3, 0), kWhite);  // the gap column
+TEST(RenderTest, TextUsesTheBitmapFont) {
+    Image image = blank_image(20, 9, kWhite);
+    draw_text(image, "1m", 0, 1, 1, Rgb{0, 0, 0});
+    // "1" and "m" of the 5×7 table, drawn by hand; columns 5 and 11 are the gaps.
+    const char* expected[7] = {"..#.. .....", ".##.. .....", "..#.. ##.#.", "..#.. #.#.#",
+                               "..#.. #.#.#", "..#.. #...#", ".###. #...#"};
+    for (int row = 0; row < 7; ++row)
+        for (int col = 0; col < 11; ++col)
+            EXPECT_EQ(image.at(col, row + 1) == (Rgb{0, 0, 0}), expected[row][col] == '#')
+                << row << "," << col;
+    for (int col = 0; col < 20; ++col) EXPECT_EQ(image.at(col, 0), kWhite);  // above the text
+    EXPECT_EQ(text_width("1m", 1), 11);
+    EXPECT_EQ(text_width("1m", 3), 33);
+    EXPECT_EQ(text_width("", 2), 0);
+    // Every printable character draws something but the space; others draw as '?'.
+    for (char ch = 33; ch < 127; ++ch) {
+        Image g = blank_image(6, 7, kWhite);
+        draw_text(g, std::string(1, ch), 0, 0, 1, Rgb{0, 0, 0});
+        EXPECT_NE(g.rgb, blank_image(6, 7, kWhite).rgb) << ch;
+    }
+    Image q = blank_image(6, 7, kWhite), u = blank_image(6, 7, kWhite);
+    draw_text(q, "?", 0, 0, 1, Rgb{0, 0, 0});
+    draw_text(u, "\x01", 0, 0, 1, Rgb{0, 0, 0});
+    EXPECT_EQ(q.rgb, u.rgb);
+    EXPECT_THROW(draw_text(image, "1", 0, 0, 0, kWhite), std::invalid_argument);
 }
 
 TEST(RenderTest, HeightColoursRampFromLowToHigh) {
