@@ -5,10 +5,28 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 namespace recur3d::pipeline {
+
+std::optional<double> remaining_work_s(std::span<const WorkSample> trace, std::size_t total) {
+    if (trace.size() < 2) return std::nullopt;
+    const WorkSample& last = trace.back();
+    if (last.done >= total) return 0.0;
+    if (!(10 * last.done >= total || last.seconds >= 30.0)) return std::nullopt;
+    // The window: back while it spans at most 60 s and 10 % of the units (at least one step).
+    const double max_units = 0.1 * static_cast<double>(total);
+    std::size_t from = trace.size() - 2;
+    while (from > 0 && last.seconds - trace[from - 1].seconds <= 60.0 &&
+           static_cast<double>(last.done - trace[from - 1].done) <= max_units)
+        --from;
+    const double dt = last.seconds - trace[from].seconds;
+    const double dn = static_cast<double>(last.done) - static_cast<double>(trace[from].done);
+    if (!(dt >= 0.0 && dn > 0.0)) return std::nullopt;
+    return static_cast<double>(total - last.done) * dt / dn;
+}
 
 Progress::Progress(std::string label, std::size_t total, bool enabled)
     : label_(std::move(label)),
@@ -41,21 +59,10 @@ std::string Progress::line(std::size_t done, const std::string& detail) const {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
-    // The rate of the last minute, for the ETA.
-    const auto now = std::chrono::steady_clock::now();
-    window_.emplace_back(now, done);
-    while (window_.size() > 2 &&
-           std::chrono::duration<double>(now - window_[1].first).count() >= 60.0)
-        window_.pop_front();
-    const double span = std::chrono::duration<double>(now - window_.front().first).count();
-    const double recent = span > 0.0 && done >= window_.front().second
-                              ? static_cast<double>(done - window_.front().second) / span
-                              : rate;
     const double pct =
         total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
-    const bool meaningful = pct >= 5.0 && elapsed >= 10.0 && recent > 0.0 && total_ >= done;
-    const std::string eta =
-        meaningful ? format_duration(static_cast<double>(total_ - done) / recent) : "...";
+    const std::optional<double> left = remaining_work_s(trace_, total_);
+    const std::string eta = left ? format_duration(*left) : "...";
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s %zu/%zu (%.0f%%) %.2f/s ETA %s", label_.c_str(), done,
                   total_, pct, rate, eta.c_str());
@@ -66,6 +73,10 @@ std::string Progress::line(std::size_t done, const std::string& detail) const {
 
 void Progress::update(std::size_t done, const std::string& detail) {
     done_ = done;
+    trace_.push_back(WorkSample{seconds_since(start_), done});
+    // Keep it short: remaining_work_s looks back one minute at most.
+    if (trace_.size() > 4096 && trace_.back().seconds - trace_[2048].seconds > 60.0)
+        trace_.erase(trace_.begin(), trace_.begin() + 2048);
     if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     const double since = std::chrono::duration<double>(now - last_print_).count();

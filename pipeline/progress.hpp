@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <cstddef>
-#include <deque>
+#include <optional>
+#include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace recur3d::pipeline {
 
@@ -15,10 +17,23 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-/// A done/total progress line with rate and ETA for long work. The ETA is the work left divided
-/// by the rate over the last minute (not since the start: the first learning candidates are the
-/// slowest, so a mean since the start overestimates by up to 10x), and it is shown only once 5 %
-/// of the work and 10 s have passed ("ETA ..." until then).
+/// One point of a work trace (e.g. a learning run after each round).
+struct WorkSample {
+    double seconds = 0.0;  ///< wall time since the start of the work
+    std::size_t done = 0;  ///< units done (learning: candidates evaluated)
+};
+
+/// Seconds left of work of `total` units, from its trace (oldest first): the units left times
+/// the seconds per unit of the recent work, over the last minute or the last 10 % of the units,
+/// whichever is shorter (at least the last step). Learning candidates get cheaper as the
+/// alphabet grows (a candidate visits the features whose best word it would become, fewer as the
+/// words multiply: on 3DTK scan000 candidates 15–45 took 0.4 s each, the last hundred 0.03–0.1
+/// s), so the rate since the start overestimates; the short window follows the drop. nullopt
+/// until it means something: 10 % of the units or 30 s done, and two samples.
+std::optional<double> remaining_work_s(std::span<const WorkSample> trace, std::size_t total);
+
+/// A done/total progress line with rate and ETA for long work. The ETA is remaining_work_s of
+/// the updates so far ("ETA ..." until it means something).
 /// On a terminal it redraws one line on stderr (at most 5 times a second); otherwise (a log
 /// file, a cluster job) it logs an info line every 30 s, so overnight logs show the pace.
 /// Disabled (e.g. --quiet), it prints nothing; finish() still logs one info line. Destroyed
@@ -49,8 +64,9 @@ private:
     std::size_t done_ = 0;
     std::chrono::steady_clock::time_point start_;
     std::chrono::steady_clock::time_point last_print_;
-    /// (time, done) samples of the last minute, oldest first: the rate for the ETA.
-    mutable std::deque<std::pair<std::chrono::steady_clock::time_point, std::size_t>> window_;
+    /// Every update's (seconds, done), oldest first, for remaining_work_s (trimmed to the last
+    /// minute once long).
+    std::vector<WorkSample> trace_;
 };
 
 }  // namespace recur3d::pipeline
