@@ -64,6 +64,13 @@ def save(fig, path):
     os.replace(tmp, path)
 
 
+def whole_numbers(axis):
+    """Ticks only at whole numbers: the axis counts words or instances."""
+    from matplotlib.ticker import MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(integer=True))
+
+
 def plot_bic(history, out_path, label):
     import matplotlib.pyplot as plt
 
@@ -83,6 +90,7 @@ def plot_bic(history, out_path, label):
         ax.text(0.5, 0.5, "no learning history (encoded model)", ha="center", va="center",
                 transform=ax.transAxes)
     ax.set_xlabel("alphabet size |A|")
+    whole_numbers(ax.xaxis)
     ax.set_ylabel("BIC")
     ax.set_title(f"{label}: BIC during learning")
     ax.grid(True, alpha=0.3)
@@ -106,6 +114,8 @@ def plot_instances(words, alphabet_size, out_path, label):
         ax.set_xlim(0.3, counts.size + 0.7)
     ax.set_xlabel("word (sorted by occurrence)")
     ax.set_ylabel("instances")
+    whole_numbers(ax.xaxis)
+    whole_numbers(ax.yaxis)
     ax.set_title(f"{label}: {int(words.size)} instances of {alphabet_size} words")
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()

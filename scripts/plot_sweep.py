@@ -107,6 +107,9 @@ def plot_bic(keys, table, path):
         axes[1].plot(x, [int(r["alphabet_size"]) for r in rows], "-o", markersize=4, label=label)
     axes[0].set_ylabel("BIC of the final model")
     axes[1].set_ylabel("alphabet size |A|")
+    from matplotlib.ticker import MaxNLocator
+
+    axes[1].yaxis.set_major_locator(MaxNLocator(integer=True))  # |A| counts words
     for ax in axes:
         ax.set_xlabel(keys[0])
         ax.grid(True, alpha=0.3)

@@ -347,6 +347,33 @@ TEST(RenderCommandTest, PlotScriptWritesBothPlotsAndRejectsForeignFiles) {
         ASSERT_GT(f.size(), 8U) << name;
         EXPECT_EQ(f.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
     }
+    // Axes that count words (|A|, word rank, instances) tick at whole numbers only, even for a
+    // model of two words, where matplotlib's default puts ticks at 1.25, 1.5, ...
+    const fs::path check = temp_path("ticks.py");
+    {
+        std::ofstream(check)
+            << "import sys, matplotlib\n"
+               "matplotlib.use('Agg')\n"
+               "sys.path.insert(0, sys.argv[1])\n"
+               "import plot_model\n"
+               "seen = []\n"
+               "def keep(fig, path):\n"
+               "    fig.canvas.draw()\n"
+               "    seen.append(fig)\n"
+               "plot_model.save = keep\n"
+               "plot_model.main([sys.argv[2], '--out', sys.argv[3]])\n"
+               "axes = [('bic', seen[0].axes[0].xaxis),\n"
+               "        ('rank', seen[1].axes[0].xaxis),\n"
+               "        ('instances', seen[1].axes[0].yaxis)]\n"
+               "for name, axis in axes:\n"
+               "    lo, hi = axis.get_view_interval()\n"
+               "    ticks = [t for t in axis.get_majorticklocs() if lo <= t <= hi]\n"
+               "    assert ticks and all(t == int(t) for t in ticks), (name, ticks)\n";
+    }
+    EXPECT_EQ(run("/usr/bin/python3 " + check.string() + " " + std::string(RECUR3D_SOURCE_DIR) +
+                  "/scripts " + model.string() + " " + out.string()),
+              0);
+
     const fs::path foreign = temp_path("foreign.h5");
     { std::ofstream(foreign) << "not hdf5"; }
     EXPECT_EQ(run("/usr/bin/python3 " + script + " " + foreign.string() + " --out " + out.string()),
