@@ -15,7 +15,6 @@ experiments:
     input: preset:corridor_person
     config: paper_single_scene.yaml
     paper: single_scene
-    z_range: [-1.0, 2.2]   # cut the ceiling (2.7 m) so the picture shows the corridor
 
   # IV-B scene rebuilding: the second scene of the same building, encoded with that alphabet.
   - name: corridor_person_2
@@ -23,7 +22,6 @@ experiments:
     input: preset:corridor_person_2
     alphabet_from: corridor_person
     paper: rebuild
-    z_range: [-1.0, 2.2]
 
   # IV-C larger data sets.
   - name: corridor_31
@@ -31,7 +29,6 @@ experiments:
     input: preset:corridor_31
     config: paper_corridor.yaml
     paper: corridor
-    z_range: [-1.0, 2.2]
     quick: {max_scans: 3}
   - name: campus_360
     section: "IV-C 360 deg outdoor"
@@ -45,13 +42,11 @@ experiments:
     section: "real: PCL room scan 1"
     input: real:pcl_room_scans/room_scan1.pcd
     config: real_pcl_room.yaml
-    z_range: [-2.0, 1.4]   # ceiling at 1.7 m
   - name: room_scan2
     section: "real: PCL room scan 2 rebuilt"
     input: real:pcl_room_scans/room_scan2.pcd
     config: real_pcl_room.yaml
     alphabet_from: room_scan1
-    z_range: [-2.0, 1.4]
   - name: 3dtk
     section: "real: 3DTK, 3 scans"
     input: real:3dtk_example_scans

@@ -16,7 +16,8 @@
 //       paper: single_scene             # Table I row: single_scene, corridor, outdoor; or rebuild
 //       alphabet_from: NAME             # encode with that earlier experiment's alphabet
 //       max_scans: 0                    # 0 = all
-//       z_range: [-1.0, 2.2]            # pictures: only points with z in the range
+//       z_range: [-1.0, 2.2]            # pictures: only z in the range (default: a ceiling
+//                                       # found in perspective views is cut, render/ceiling.hpp)
 //       quick: {set: [...], max_scans: 3}  # extra --quick settings for this experiment
 #pragma once
 
