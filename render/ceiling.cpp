@@ -33,9 +33,9 @@ CeilingCut ceiling_cut(std::span<const Point3f> points, double eye_z_m) {
     constexpr std::size_t kMinPoints = 200;
     constexpr int kBins = 100, kGrid = 48;
     // Measured (docs/pictures.md): real and simulated rooms and corridors have 5–37 % of their
-    // points in the top layer over 47–98 % of the footprint; KITTI, 3DTK and campus_360 under
-    // 1 % over under 12 %.
-    constexpr double kTopFraction = 0.15, kMinShare = 0.05, kMinCoverage = 0.3, kMinProduct = 0.03;
+    // points in the top layer over 47–98 % of the footprint (a corridor's R̂ 5.0 %); KITTI, 3DTK
+    // and campus_360 under 1 % over under 12 %.
+    constexpr double kTopFraction = 0.15, kMinShare = 0.02, kMinCoverage = 0.3, kMinProduct = 0.03;
     CeilingCut cut;
     if (points.size() < kMinPoints) return cut;
     const std::vector<float> z = coordinate(points, 2);

@@ -21,7 +21,7 @@ struct CeilingCut {
 
 /// A ceiling: a dense horizontal layer in the top 15 % of the z range (1st–99.5th percentile;
 /// the densest 1 % bin there, ± 2 bins) that lies above `eye_z_m` (the sensor's height if
-/// known, else pass the points' mean z), holds a share s >= 5 % of the points and covers a
+/// known, else pass the points' mean z), holds a share s >= 2 % of the points and covers a
 /// share c >= 30 % of the xy cells the whole cloud covers (a 48 × 48 grid over its 1st–99th
 /// percentile box), with s·c >= 0.03 (a room seen through a door spreads the footprint, but then
 /// its ceiling holds a third of the points). If found, draw below cut_z_m (the layer's lower edge
