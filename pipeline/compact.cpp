@@ -159,6 +159,24 @@ struct CompactEncoder::State {
         recent.add(points);
         recent_points.push_back(std::move(points));
     }
+    // Codes the scan's points whose `covered` flag is 0 as its residual, and keeps its decoded
+    // points (the residual's, then `placed`) pending for the next scan's cross-scan test.
+    void code_residual(const Scan& scan,
+                       std::span<const std::uint8_t> covered,
+                       std::span<const double> sigma,
+                       double alpha_rad,
+                       CompactScanReport& rep,
+                       std::span<const Point3f> placed) {
+        PointCloud decoded;
+        out.file.residual.push_back(codec::encode_residual(
+            scan.points, covered, sigma, scan.T_world_sensor, alpha_rad, config.residual,
+            &rep.residual, config.cross_scan ? &decoded : nullptr));
+        rep.residual_bytes = out.file.residual.back().bytes();
+        if (!config.cross_scan) return;
+        decoded.insert(decoded.end(), placed.begin(), placed.end());
+        pending = true;
+        pending_decoded = std::move(decoded);
+    }
     // The pending scan's points among the recent ones (distributed coding).
     void flush_pending() {
         if (!pending) return;
@@ -249,16 +267,7 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
     rep.covered_by_earlier =
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
-    PointCloud decoded;
-    f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
-                                                alpha_rad, st.config.residual, &rep.residual,
-                                                st.config.cross_scan ? &decoded : nullptr));
-    rep.residual_bytes = f.residual.back().bytes();
-    if (st.config.cross_scan) {
-        decoded.insert(decoded.end(), placed.begin(), placed.end());
-        st.pending = true;
-        st.pending_decoded = std::move(decoded);
-    }
+    st.code_residual(scan, covered, sigma, alpha_rad, rep, placed);
     return rep;
 }
 
@@ -311,15 +320,7 @@ const CompactScanReport& CompactEncoder::add_scan_marked(const Scan& scan,
                           });
     rep.covered_by_earlier =
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
-    PointCloud decoded;
-    f.residual.push_back(codec::encode_residual(scan.points, covered, sigma, scan.T_world_sensor,
-                                                alpha_rad, st.config.residual, &rep.residual,
-                                                st.config.cross_scan ? &decoded : nullptr));
-    rep.residual_bytes = f.residual.back().bytes();
-    if (st.config.cross_scan) {
-        st.pending = true;
-        st.pending_decoded = std::move(decoded);
-    }
+    st.code_residual(scan, covered, sigma, alpha_rad, rep, {});
     return rep;
 }
 
