@@ -5,13 +5,13 @@
 #  1. build-asan: clang-14 with ASan+UBSan and libFuzzer coverage (-DRECUR3D_FUZZ=ON, -O1); the
 #     unit tests and the replay of every fuzz corpus under the sanitizers;
 #  2. a short fuzz pass: every target for RECUR3D_FUZZ_SECONDS (default 30) s, from the seeds;
-#  3. build-tsan, opt-in (RECUR3D_TSAN=1): ThreadSanitizer, the flow-graph tests only. Debian's
-#     libtbb is not built with TSan, so TSan cannot see the synchronisation inside it (a task
-#     spawned by libtbb "races" with the main thread's writes before the spawn): every graph
-#     test reports such races in TBB's task hand-over and in our task bodies' reads of data the
-#     main thread wrote before the parallel loop. tests/tsan.supp silences the hand-over inside
-#     TBB; the rest needs a libtbb built with -fsanitize=thread, which Debian does not ship.
-# Environment: RECUR3D_FUZZ_SECONDS (0 skips the fuzz pass), RECUR3D_TSAN=1 runs step 3,
+#  3. build-tsan: ThreadSanitizer, the flow-graph tests, against a libtbb built with TSan from
+#     Debian's source (scripts/tbb_tsan.sh, build-tbb-tsan/, under a minute, once). Debian's libtbb is
+#     not built with TSan, so against it TSan cannot see the synchronisation inside TBB and
+#     reports every task hand-over as a race; against the TSan-built one the graph tests run with
+#     no suppression.
+# Environment: RECUR3D_ASAN=0 skips steps 1 and 2, RECUR3D_FUZZ_SECONDS (0 skips the fuzz pass),
+# RECUR3D_TSAN=0 skips step 3,
 # RECUR3D_ASAN_EXCLUDE (a ctest -E regex of tests too slow under ASan; default below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,7 +21,7 @@ werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp}"
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
 # HDF5 leaks a few kB inside the library on corrupt files (tests/fuzz/lsan.supp).
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0}"
 
@@ -49,31 +49,45 @@ configure_and_build() {  # DIR, cmake options..., then -- and the targets ("" = 
     fi
 }
 
-t0=$(date +%s)
-configure_and_build build-asan -DRECUR3D_FUZZ=ON --
-t1=$(date +%s)
-echo "sanitize: build-asan (ASan+UBSan, fuzz targets) built in $((t1 - t0)) s"
-exclude="${RECUR3D_ASAN_EXCLUDE:-^$}"
-ctest --test-dir build-asan --output-on-failure --timeout 600 -j "$jobs" -E "$exclude"
-t2=$(date +%s)
-echo "sanitize: unit tests and fuzz corpora under ASan+UBSan passed in $((t2 - t1)) s"
+if [ "${RECUR3D_ASAN:-1}" != 0 ]; then
+    t0=$(date +%s)
+    configure_and_build build-asan -DRECUR3D_FUZZ=ON --
+    t1=$(date +%s)
+    echo "sanitize: build-asan (ASan+UBSan, fuzz targets) built in $((t1 - t0)) s"
+    exclude="${RECUR3D_ASAN_EXCLUDE:-^$}"
+    ctest --test-dir build-asan --output-on-failure --timeout 600 -j "$jobs" -E "$exclude"
+    t2=$(date +%s)
+    echo "sanitize: unit tests and fuzz corpora under ASan+UBSan passed in $((t2 - t1)) s"
 
-seconds="${RECUR3D_FUZZ_SECONDS:-30}"
-if [ "$seconds" != 0 ]; then
-    work="$(mktemp -d /tmp/recur3d_fuzz_ci.XXXXXX)"
-    bash scripts/fuzz.sh --build build-asan --seconds "$seconds" --jobs "$jobs" --work "$work"
-    rm -rf "$work"
-    t3=$(date +%s)
-    echo "sanitize: fuzz pass (${seconds} s per target) found nothing in $((t3 - t2)) s"
+    seconds="${RECUR3D_FUZZ_SECONDS:-30}"
+    if [ "$seconds" != 0 ]; then
+        work="$(mktemp -d /tmp/recur3d_fuzz_ci.XXXXXX)"
+        bash scripts/fuzz.sh --build build-asan --seconds "$seconds" --jobs "$jobs" --work "$work"
+        rm -rf "$work"
+        t3=$(date +%s)
+        echo "sanitize: fuzz pass (${seconds} s per target) found nothing in $((t3 - t2)) s"
+    fi
 fi
 
-if [ "${RECUR3D_TSAN:-0}" != 0 ]; then
+if [ "${RECUR3D_TSAN:-1}" != 0 ]; then
     t3=$(date +%s)
-    # The tests whose code runs in the TBB flow graph (pipeline/graph.cpp) and its parallel nodes.
-    tsan_tests=(graph_multiscan_test run_test)
-    configure_and_build build-tsan -DRECUR3D_SANITIZE=thread -- recur3d "${tsan_tests[@]}"
-    regex='^(GraphMultiScan|Run)\.'
-    ctest --test-dir build-tsan --output-on-failure --timeout 600 -j "$jobs" -R "$regex"
+    tbb_dir="$(bash scripts/tbb_tsan.sh build-tbb-tsan)"
     t4=$(date +%s)
-    echo "sanitize: flow-graph tests under TSan passed in $((t4 - t3)) s (build included)"
+    echo "sanitize: libtbb with TSan ready in $((t4 - t3)) s ($tbb_dir)"
+    # The tests whose code runs in a TBB flow graph and its parallel nodes: learning and encoding
+    # (pipeline/graph.cpp) and the streamed compress (pipeline/compress.cpp), at several thread
+    # counts.
+    tsan_tests=(graph_multiscan_test run_test compact_test)
+    configure_and_build build-tsan -DRECUR3D_SANITIZE=thread -DTBB_DIR="$tbb_dir" -- \
+        recur3d "${tsan_tests[@]}"
+    # The TSan build must run against that libtbb (CMake's build RPATH names it; checked).
+    if ! ldd build-tsan/recur3d | grep -q "$(dirname "$(dirname "$(dirname "$tbb_dir")")")"; then
+        echo "sanitize: build-tsan/recur3d does not load the TSan libtbb from $tbb_dir" >&2
+        exit 1
+    fi
+    regex='^(GraphMultiScan\.|Run\.|Compact\.(StreamingFromAFile|RoundTripThroughBytes))'
+    ctest --test-dir build-tsan --output-on-failure --timeout 900 -j "$jobs" -R "$regex"
+    t5=$(date +%s)
+    echo "sanitize: flow-graph tests under TSan (no suppressions) passed in $((t5 - t4)) s" \
+        "(build included)"
 fi

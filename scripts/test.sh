@@ -12,9 +12,10 @@ if ! git ls-files -z '*.cpp' '*.hpp' | xargs -0 clang-format --dry-run --Werror;
 fi
 ctest --test-dir build --output-on-failure --timeout 300 -j "$(nproc)"
 # Hostile input (issue 14), scripts/sanitize.sh: the unit tests and the fuzz corpora under
-# ASan+UBSan, then every fuzz target for 30 s. On this 2-core machine, loaded by other builds:
-# the ASan build 41 min, its tests 23 min, the fuzz pass 4 min (sanitize.sh prints each time, so
-# the CI log shows them there). RECUR3D_SANITIZERS=0 skips it (a quick local check).
+# ASan+UBSan, every fuzz target for 30 s, then the flow-graph tests under TSan (against a libtbb
+# built with TSan, scripts/tbb_tsan.sh). On this 2-core machine, loaded by other builds: the ASan
+# build 41 min, its tests 23 min, the fuzz pass 4 min (sanitize.sh prints each time, so the CI
+# log shows them there). RECUR3D_SANITIZERS=0 skips it (a quick local check).
 if [ "${RECUR3D_SANITIZERS:-1}" != 0 ]; then
     bash scripts/sanitize.sh
 fi
