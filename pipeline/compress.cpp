@@ -272,6 +272,7 @@ CompressOutcome compress_dataset(const Dataset& data,
             scan_e.files.model = scan_model_path(request.model_path);
             scan_e.resume = ResumePolicy::kRefuse;
             scan_e.show_progress = false;
+            scan_e.warn_settings = false;  // the sample's run warned, with the same settings
             Progress progress("encode", data.scans.size(), request.show_progress);
             std::size_t offset = 0;
             std::size_t instances = 0;

@@ -25,7 +25,6 @@
 #include "pipeline/mpi.hpp"
 #include "pipeline/paths.hpp"
 #include "pipeline/progress.hpp"
-#include "pipeline/sanity.hpp"
 #include "stages/data_cloud.hpp"
 #include "stages/likelihood.hpp"
 #include "stages/metrics.hpp"
@@ -108,8 +107,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
         const Dataset data = io::read_dataset(o.input, config.input);
         spdlog::info("read {}: {} scans, {} points", o.input, data.scans.size(),
                      data.total_points());
-        warn_about_settings(data, config);
-        outcome = compress_dataset(data, config, request);
+        outcome = compress_dataset(data, config, request);  // run_experiment warns of settings
     }
     if (comm.rank() != 0) return 0;  // rank 0 writes the file
     std::uint64_t alphabet_file_bytes = 0;

@@ -265,7 +265,7 @@ ExperimentResult run_experiment(const Experiment& e,
         return result;
     }
 
-    warn_about_settings(data, config);
+    if (e.warn_settings) warn_about_settings(data, config);
     RunOptions options;
     options.input_path = data_path;
     options.show_progress = e.show_progress;

@@ -101,6 +101,7 @@ struct Experiment {
     bool serial = false;  ///< run_serial instead of the flow graph (same output)
     bool metrics = true;  ///< compute the model's metrics (compress measures its file instead)
     bool show_progress = true;
+    bool warn_settings = true;  ///< log settings_warnings for the data (pipeline/sanity.hpp)
     /// For tests: raise SIGINT right after this learning round, so an interruption happens at a
     /// known point (0 = never). Only for runs that checkpoint (learning, not encoding).
     std::size_t interrupt_after_round = 0;

@@ -15,6 +15,9 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr std::size_t kMaxRangeSamples = 20000;
+// The α check: this many scans, this many points each (see settings_warnings).
+constexpr std::size_t kAlphaCheckScans = 8;
+constexpr std::size_t kAlphaCheckSamples = 2000;
 // δ below this many point spacings warns. The shipped real-scan configs (δ = 0.1 m) sit at
 // 2.0 (KITTI) to 2.6 (PCL room) spacings and learn useful words; δ = 0.005 m on the room scan
 // (0.13 spacings) gives one instance per point.
@@ -76,9 +79,16 @@ std::vector<std::string> settings_warnings(const Dataset& data, const PipelineCo
             "if taken from one place; give each scan's pose in a manifest (docs/formats.md) "
             "unless they really were",
             data.scans.size()));
-    for (const Scan& s : data.scans) {
+    // A given α is checked against the points on a few scans spread over the data set, each
+    // from an evenly strided sample: a warning at 50 % off needs no precise median, and the
+    // check must not cost what encoding costs (with estimate_alpha's default 20,000 samples on
+    // every scan it took 40 % of `compress --alphabet` on room_scan1).
+    const std::size_t scans = data.scans.size();
+    const std::size_t checked = std::min(scans, kAlphaCheckScans);
+    for (std::size_t c = 0; c < checked; ++c) {
+        const Scan& s = data.scans[c * scans / checked];
         if (s.alpha_source != "file" && s.alpha_source != "config") continue;
-        const AlphaEstimate est = estimate_alpha(s);
+        const AlphaEstimate est = estimate_alpha(s, kAlphaCheckSamples);
         if (!est.valid) continue;
         const auto off = [](double given, double estimated) {
             return given > 0.0 && (estimated > 1.5 * given || estimated < given / 1.5);

@@ -71,12 +71,15 @@ Scene& scene(std::int64_t index) {
     request.input_path = s.path;
     request.show_progress = false;
     s.r3d = compress_dataset(s.data, s.config, request).compact.bytes;
-    // The alphabet: a short learning run on the scene itself (what it is made of does not
-    // matter for the speed of encoding with it).
+    // The alphabet: a short learning run on the scene itself. Under the bytes criterion no word
+    // pays on these scenes and the alphabet would be empty, which measures no matching at all;
+    // the likelihood criterion (the paper's) learns a few words, which is what encoding with a
+    // known alphabet has to match against.
     PipelineConfig learn = s.config;
     learn.learning.max_candidates = 40;
     learn.learning.candidates_per_round = 8;
     learn.codec.words = codec::WordMode::kLearn;
+    learn.codec.bytes_criterion = false;
     request.model_path = (tmp / (s.name + "_alphabet.h5")).string();
     request.resume = ResumePolicy::kAuto;
     fs::remove(request.model_path);
@@ -124,11 +127,16 @@ void EncodeAlphabet(benchmark::State& state) {
     request.model_path =
         (fs::temp_directory_path() / "recur3d_codec_bench" / (s.name + "_enc.h5")).string();
     request.show_progress = false;
+    std::size_t words = 0, instances = 0;
     for (auto _ : state) {
         const auto out = compress_dataset(s.data, s.config, request);
         benchmark::DoNotOptimize(out.compact.bytes.data());
+        words = out.compact.file.alphabet.words;
+        instances = out.instances;
     }
     set_rate(state, s);
+    state.SetLabel(s.name + ", " + std::to_string(s.data.total_points()) + " points, alphabet of " +
+                   std::to_string(words) + " words, " + std::to_string(instances) + " instances");
 }
 
 BENCHMARK(Decode)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
