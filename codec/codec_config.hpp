@@ -21,7 +21,12 @@ struct CodecConfig {
     ResidualConfig residual;            ///< rate control of the directly coded points
     InstanceQuantization quantization;  ///< steps of instance poses and word points
     /// A scan's points already explained by earlier scans' decoded points are not coded again.
-    bool cross_scan = true;
+    /// Off by default: the holes it leaves in a scan's angular grid cost the residual coder's
+    /// prediction more than the skipped points save. Measured (docs/performance.md): off is 0.6 to
+    /// 9 % smaller on corridor_31, campus_360, building_100 and the posed real multi-scan sets
+    /// (3DTK, PCL room), 3.7 % larger on the six unposed KITTI frames; off also keeps memory
+    /// flat in the number of scans and lets scans be coded in parallel.
+    bool cross_scan = false;
     /// "none": every point is coded directly, no alphabet (the default: on the real scans no
     /// learned model paid for itself, results/codecs); "learn": learn words with the bytes
     /// criterion and code their instances where that makes the file smaller. --alphabet always

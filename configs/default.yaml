@@ -80,7 +80,7 @@ codec:
   position_factor: 0.15
   rotation_factor: 0.15
   word_step_m: 0.0
-  cross_scan: true
+  cross_scan: false
   words: "none"
   bytes_criterion: true
   coverage_sigmas: 0.9

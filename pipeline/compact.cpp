@@ -338,6 +338,24 @@ void CompactEncoder::add_coded_scan(io::R3dScan info,
         st.add_recent(codec::decode_residual(f.residual.back(), f.scans.back().T_world_sensor));
 }
 
+CodedScan code_scan_alone(const Scan& scan,
+                          std::span<const double> sigmas,
+                          double alpha_rad,
+                          double lambda,
+                          const CodecConfig& config) {
+    if (sigmas.size() != scan.points.size())
+        throw std::invalid_argument("code_scan_alone: one σ per point expected");
+    CodedScan c;
+    c.info = scan_info(scan, alpha_rad, lambda);
+    c.report.name = scan.name;
+    c.report.points = scan.points.size();
+    const std::vector<std::uint8_t> covered(scan.points.size(), 0);
+    c.residual = codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor,
+                                        alpha_rad, config.residual, &c.report.residual, nullptr);
+    c.report.residual_bytes = c.residual.bytes();
+    return c;
+}
+
 void CompactEncoder::consolidate() {
     State& st = *state_;
     for (const PointCloud& p : st.recent_points) st.earlier.add(p);

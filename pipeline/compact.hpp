@@ -109,6 +109,20 @@ private:
     std::unique_ptr<State> state_;
 };
 
+/// A scan coded on its own: with codec.cross_scan off no scan depends on another, so scans can
+/// be coded in parallel (threads, MPI ranks) and appended in order with add_coded_scan. The
+/// same record, residual and report as CompactEncoder::add_scan without instances makes.
+struct CodedScan {
+    io::R3dScan info;
+    codec::ResidualScan residual;
+    CompactScanReport report;
+};
+CodedScan code_scan_alone(const Scan& scan,
+                          std::span<const double> sigmas,
+                          double alpha_rad,
+                          double lambda,
+                          const CodecConfig& config);
+
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);
 

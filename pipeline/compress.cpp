@@ -83,7 +83,11 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
         std::shared_ptr<Scan> scan;  // bulky payloads travel as shared_ptr
         std::shared_ptr<std::vector<double>> sigmas;
         double alpha = 0.0;
+        std::shared_ptr<CodedScan> coded;  // coded already (codec.cross_scan off)
     };
+    // Without the cross-scan test no scan depends on another: scans are coded in parallel as
+    // they are read, and only appended in order.
+    const bool independent = !config.codec.cross_scan;
     const auto t0 = std::chrono::steady_clock::now();
     CompactEncoder encoder(config.codec, std::string("recur3d ") + RECUR3D_VERSION_STRING,
                            compact_config_text(config));
@@ -117,14 +121,25 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
         m.sigmas->reserve(m.scan->points.size());
         append_scan_sigmas(*m.scan, m.index, config.likelihood, *m.sigmas);
         m.alpha = sigma_alpha_rad(*m.scan, config.likelihood);
+        if (independent) {
+            m.coded = std::make_shared<CodedScan>(code_scan_alone(
+                *m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, config.codec));
+            m.scan.reset();
+            m.sigmas.reset();
+        }
         return m;
     });
     flow::sequencer_node<ScanMsg> in_order(g, [](const ScanMsg& m) { return m.index; });
-    // The encoder is sequential across scans (a scan's points are tested against the decoded
-    // points of the scans before it); its steps run parallel loops inside.
+    // The encoder is sequential across scans (with the cross-scan test, a scan's points are
+    // tested against the decoded points of the scans before it); its steps run parallel loops
+    // inside.
     flow::function_node<ScanMsg, flow::continue_msg> encode(g, flow::serial, [&](const ScanMsg& m) {
+        if (m.coded)
+            encoder.add_coded_scan(std::move(m.coded->info), std::move(m.coded->residual),
+                                   std::move(m.coded->report));
         const CompactScanReport& r =
-            encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
+            m.coded ? encoder.so_far().scans.back()
+                    : encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
         points += r.points;
         residual_bytes += r.residual_bytes;
         progress.update(++done,

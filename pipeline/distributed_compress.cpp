@@ -186,12 +186,40 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
             "compress fewer scans at once (--set input.max_scans=N)");
     }
     std::size_t points = 0, residual_bytes = 0;
+    // Without the cross-scan test (codec.cross_scan off, the default) no scan depends on
+    // another: every rank codes its scans at once and sends them to rank 0, which appends them
+    // in order. With it, scan t waits for scan t − 1's decoded points: a chain across the ranks.
+    const bool independent = !config.codec.cross_scan;
     for (std::size_t t = 0; t < n_scans; ++t) {
         if (me == fail_rank && t == fail_after) {
             spdlog::warn("RECUR3D_TEST_FAIL_RANK: {} dies after {} scans", mpi::rank_label(), t);
             std::raise(SIGKILL);
         }
-        if (owner(t) == comm.rank()) {
+        if (independent && owner(t) == comm.rank()) {
+            timed(times.code, [&] {
+                CodedScan c = code_scan_alone(own->scan, own->sigmas, own->alpha,
+                                              config.likelihood.lambda, config.codec);
+                encoder.add_coded_scan(std::move(c.info), std::move(c.residual),
+                                       std::move(c.report));
+            });
+            if (me != 0) {
+                const std::vector<std::uint8_t> msg = pack_last_scan(encoder.so_far());
+                timed(times.send, [&] { comm.send(0, kScanTag, msg); });
+            }
+            ++times.own_scans;
+            own.reset();
+            if (t + ranks < n_scans) own = load(t + ranks);
+        } else if (independent && me == 0) {
+            std::vector<std::uint8_t> msg;
+            timed(times.wait, [&] { msg = comm.receive(owner(t), kScanTag); });
+            timed(times.append, [&] {
+                unpack_scan(msg,
+                            "scan " + std::to_string(t) + " from rank " + std::to_string(owner(t)),
+                            encoder);
+            });
+        } else if (independent) {
+            continue;  // another rank's scan, not needed here
+        } else if (owner(t) == comm.rank()) {
             if (!own->marks)
                 timed(times.mark,
                       [&] { own->marks = encoder.mark_earlier(own->scan, own->sigmas); });

@@ -105,41 +105,49 @@ TEST(Compact, RoundTripThroughBytesIsBitExactAndThreadIndependent) {
 
 // The streamed compress (scans read one by one from the file, a window of them in flight)
 // writes the file that coding the whole data set in memory writes, whatever the window and
-// the thread count.
+// the thread count: with the cross-scan test (scan by scan, in order) and without it (scans
+// coded in parallel, appended in order).
 TEST(Compact, StreamingFromAFileEqualsTheWholeDataSetInMemory) {
-    const auto dir = test::fresh_temp_dir("compact_stream");
-    const std::string path = (dir / "scene.h5").string();
-    io::write_dataset_h5(path, scene(), "");
-    const io::ScanSource source(path);
-    ASSERT_EQ(source.size(), scene().scans.size());
+    std::vector<std::vector<std::uint8_t>> files;  // per mode
+    for (const bool cross_scan : {false, true}) {
+        SCOPED_TRACE(cross_scan ? "cross_scan" : "scans alone");
+        const auto dir = test::fresh_temp_dir("compact_stream");
+        const std::string path = (dir / "scene.h5").string();
+        io::write_dataset_h5(path, scene(), "");
+        const io::ScanSource source(path);
+        ASSERT_EQ(source.size(), scene().scans.size());
 
-    PipelineConfig config;
-    const Dataset data = io::read_dataset(path, config.input);
-    const std::vector<double> sigmas = compute_sigmas(data, config.likelihood);
-    std::vector<double> alpha;
-    for (const Scan& s : data.scans) alpha.push_back(sigma_alpha_rad(s, config.likelihood));
-    CompactInput in;
-    in.data = &data;
-    in.sigmas = sigmas;
-    in.sigma_alpha = alpha;
-    in.lambda = config.likelihood.lambda;
-    CompressRequest request;
-    request.show_progress = false;
-    in.writer = compress_streaming(source, config, request).compact.file.writer;
-    in.config_yaml = compact_config_text(config);
-    const CompactResult whole = compress_model(in, config.codec);
-    for (const std::size_t window : {1, 3}) {
-        for (const int threads : {1, 2}) {
-            config.run.scans_in_flight = window;
-            CompressOutcome streamed;
-            tbb::task_arena(threads).execute(
-                [&] { streamed = compress_streaming(source, config, request); });
-            EXPECT_EQ(streamed.compact.bytes, whole.bytes) << window << " " << threads;
-            EXPECT_EQ(streamed.points, data.total_points());
-            EXPECT_EQ(streamed.scans, data.scans.size());
+        PipelineConfig config;
+        config.codec.cross_scan = cross_scan;
+        const Dataset data = io::read_dataset(path, config.input);
+        const std::vector<double> sigmas = compute_sigmas(data, config.likelihood);
+        std::vector<double> alpha;
+        for (const Scan& s : data.scans) alpha.push_back(sigma_alpha_rad(s, config.likelihood));
+        CompactInput in;
+        in.data = &data;
+        in.sigmas = sigmas;
+        in.sigma_alpha = alpha;
+        in.lambda = config.likelihood.lambda;
+        CompressRequest request;
+        request.show_progress = false;
+        in.writer = compress_streaming(source, config, request).compact.file.writer;
+        in.config_yaml = compact_config_text(config);
+        const CompactResult whole = compress_model(in, config.codec);
+        files.push_back(whole.bytes);
+        for (const std::size_t window : {1, 3}) {
+            for (const int threads : {1, 2}) {
+                config.run.scans_in_flight = window;
+                CompressOutcome streamed;
+                tbb::task_arena(threads).execute(
+                    [&] { streamed = compress_streaming(source, config, request); });
+                EXPECT_EQ(streamed.compact.bytes, whole.bytes) << window << " " << threads;
+                EXPECT_EQ(streamed.points, data.total_points());
+                EXPECT_EQ(streamed.scans, data.scans.size());
+            }
         }
+        std::filesystem::remove_all(dir);
     }
-    std::filesystem::remove_all(dir);
+    EXPECT_NE(files[0], files[1]) << "the scene's scans overlap: the cross-scan test skips points";
 }
 
 TEST(Compact, DecodedInstancePosesLieWithinTheQuantisationSteps) {

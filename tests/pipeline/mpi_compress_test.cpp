@@ -63,26 +63,38 @@ protected:
 };
 fs::path MpiCompress::dir_;
 
-// The streamed compress (no words): every scan coded on its owner, the file assembled on rank 0.
+// The streamed compress (no words): every scan coded on its owner, the file assembled on rank 0;
+// without the cross-scan test (the default: scans coded at once on every rank) and with it (a
+// chain: scan s tested against the decoded scans before it).
 TEST_F(MpiCompress, StreamedFileIsByteIdenticalAtTwoAndThreeRanks) {
-    const fs::path one = dir_ / "one.r3d";
-    ASSERT_EQ(test::run_recur3d("compress -q --input " + scene() + " --out " + one.string()), 0);
-    const std::string reference = test::file_bytes(one);
-    ASSERT_GT(reference.size(), 100u);
-    for (const int ranks : {2, 3}) {
-        const fs::path out = dir_ / ("np" + std::to_string(ranks) + ".r3d");
-        const fs::path log = dir_ / ("np" + std::to_string(ranks) + ".log");
-        ASSERT_EQ(run_mpi(ranks, "compress --input " + scene() + " --out " + out.string(), log), 0)
-            << test::file_bytes(log);
-        EXPECT_EQ(test::file_bytes(out), reference) << ranks << " ranks";
-        const std::string text = test::file_bytes(log);
-        EXPECT_NE(text.find("streamed over " + std::to_string(ranks) + " MPI ranks"),
-                  std::string::npos)
-            << text;
-        // Each rank coded its share (scan s on rank s mod N) and reported it.
-        for (int r = 0; r < ranks; ++r)
-            EXPECT_NE(text.find("compress: rank " + std::to_string(r) + ": "), std::string::npos)
+    for (const std::string cross : {"false", "true"}) {
+        SCOPED_TRACE("codec.cross_scan=" + cross);
+        const std::string set = " --set codec.cross_scan=" + cross;
+        const fs::path one = dir_ / ("one_" + cross + ".r3d");
+        ASSERT_EQ(
+            test::run_recur3d("compress -q --input " + scene() + " --out " + one.string() + set),
+            0);
+        const std::string reference = test::file_bytes(one);
+        ASSERT_GT(reference.size(), 100u);
+        for (const int ranks : {2, 3}) {
+            const std::string stem = "np" + std::to_string(ranks) + "_" + cross;
+            const fs::path out = dir_ / (stem + ".r3d");
+            const fs::path log = dir_ / (stem + ".log");
+            ASSERT_EQ(
+                run_mpi(ranks, "compress --input " + scene() + " --out " + out.string() + set, log),
+                0)
+                << test::file_bytes(log);
+            EXPECT_EQ(test::file_bytes(out), reference) << ranks << " ranks";
+            const std::string text = test::file_bytes(log);
+            EXPECT_NE(text.find("streamed over " + std::to_string(ranks) + " MPI ranks"),
+                      std::string::npos)
                 << text;
+            // Each rank coded its share (scan s on rank s mod N) and reported it.
+            for (int r = 0; r < ranks; ++r)
+                EXPECT_NE(text.find("compress: rank " + std::to_string(r) + ": "),
+                          std::string::npos)
+                    << text;
+        }
     }
 }
 
