@@ -108,7 +108,8 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
         if (m.index == 0)  // the first scan stands for the others; refused before any coding
             check_estimate(
                 estimate_streaming(n_scans, m.scan->points.size(), config.run.scans_in_flight,
-                                   static_cast<unsigned>(tbb::this_task_arena::max_concurrency())),
+                                   static_cast<unsigned>(tbb::this_task_arena::max_concurrency()),
+                                   config.codec.cross_scan),
                 "compress", request.input_path.empty() ? source.name() : request.input_path,
                 "compress fewer scans at once (--set input.max_scans=N) or set "
                 "run.scans_in_flight lower");

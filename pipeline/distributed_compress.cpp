@@ -181,7 +181,8 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
         // This rank holds one scan in flight, the decoded index and the coded bytes.
         check_estimate(
             estimate_streaming(n_scans, own->scan.points.size(), 1,
-                               static_cast<unsigned>(tbb::this_task_arena::max_concurrency())),
+                               static_cast<unsigned>(tbb::this_task_arena::max_concurrency()),
+                               config.codec.cross_scan),
             "compress", request.input_path.empty() ? source.name() : request.input_path,
             "compress fewer scans at once (--set input.max_scans=N)");
     }

@@ -19,9 +19,13 @@ namespace {
 constexpr double kBaseBytes = 40.0e6;           // binary, TBB, HDF5, the output being built
 constexpr double kScanBytesPerPoint = 100.0;    // a scan in flight: points, σ, cells, rate control
 constexpr double kDecodedBytesPerPoint = 20.0;  // a data point's share of the decoded index
-constexpr double kStreamPointsPerSecond = 450.0e3;  // one thread, the serial encoder included
-constexpr double kLearnBytesPerPoint = 9.2e3;       // 15.4 GB for corridor_31's 1.67 M points
-constexpr double kLearnPointsPerSecond = 1.1e3;     // 26 min for corridor_31 on one core
+constexpr double kCodedBytesPerPoint = 0.5;     // the coded file, kept until it is written
+// One thread, corridor_31 on the slower of this machine's cores (docs/performance.md): 1.81 s
+// for 1.67 M points without the cross-scan test, 2.77 s with it.
+constexpr double kStreamPointsPerSecond = 900.0e3;
+constexpr double kCrossScanPointsPerSecond = 600.0e3;
+constexpr double kLearnBytesPerPoint = 9.2e3;    // 15.4 GB for corridor_31's 1.67 M points
+constexpr double kLearnPointsPerSecond = 1.1e3;  // 26 min for corridor_31 on one core
 
 double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
 
@@ -30,17 +34,19 @@ double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 
 RunEstimate estimate_streaming(std::size_t scans,
                                std::size_t points_per_scan,
                                std::size_t in_flight,
-                               unsigned threads) {
+                               unsigned threads,
+                               bool cross_scan) {
     RunEstimate e;
     e.points = scans * points_per_scan;
     const double window = static_cast<double>(std::min(scans, in_flight + 1));
+    const double per_point = kCodedBytesPerPoint + (cross_scan ? kDecodedBytesPerPoint : 0.0);
     e.peak_bytes = static_cast<std::uint64_t>(
         kBaseBytes + window * static_cast<double>(points_per_scan) * kScanBytesPerPoint +
-        static_cast<double>(e.points) * kDecodedBytesPerPoint);
-    // The coder's loops use both cores; the scan-to-scan order keeps part of it serial (1.7× on
-    // two cores, results/large).
-    const double speedup = 1.0 + 0.7 * (std::max(threads, 1U) - 1);
-    e.seconds = static_cast<double>(e.points) / (kStreamPointsPerSecond * speedup);
+        static_cast<double>(e.points) * per_point);
+    // 1.4× on this machine's two unequal cores (docs/performance.md).
+    const double speedup = 1.0 + 0.4 * (std::max(threads, 1U) - 1);
+    e.seconds = static_cast<double>(e.points) /
+                ((cross_scan ? kCrossScanPointsPerSecond : kStreamPointsPerSecond) * speedup);
     return e;
 }
 

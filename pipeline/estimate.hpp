@@ -19,11 +19,13 @@ struct RunEstimate {
 };
 
 /// compress streamed without words: `scans` scans of about `points_per_scan` points, at most
-/// `in_flight` of them in memory, on `threads` threads.
+/// `in_flight` of them in memory, on `threads` threads; with the cross-scan test
+/// (codec.cross_scan) the decoded points of every scan are kept too.
 RunEstimate estimate_streaming(std::size_t scans,
                                std::size_t points_per_scan,
                                std::size_t in_flight,
-                               unsigned threads);
+                               unsigned threads,
+                               bool cross_scan);
 
 /// Learning (learn, or compress with codec.words = learn / --alphabet) on `points` points:
 /// the learner keeps about 9 KB a point (features, range images, neighbour sums).
