@@ -191,6 +191,15 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
     // another: every rank codes its scans at once and sends them to rank 0, which appends them
     // in order. With it, scan t waits for scan t − 1's decoded points: a chain across the ranks.
     const bool independent = !config.codec.cross_scan;
+    // Scan t, coded on its owner, appended here.
+    const auto receive_scan = [&](std::size_t t) {
+        std::vector<std::uint8_t> msg;
+        timed(times.wait, [&] { msg = comm.receive(owner(t), kScanTag); });
+        timed(times.append, [&] {
+            unpack_scan(msg, "scan " + std::to_string(t) + " from rank " + std::to_string(owner(t)),
+                        encoder);
+        });
+    };
     for (std::size_t t = 0; t < n_scans; ++t) {
         if (me == fail_rank && t == fail_after) {
             spdlog::warn("RECUR3D_TEST_FAIL_RANK: {} dies after {} scans", mpi::rank_label(), t);
@@ -211,13 +220,7 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
             own.reset();
             if (t + ranks < n_scans) own = load(t + ranks);
         } else if (independent && me == 0) {
-            std::vector<std::uint8_t> msg;
-            timed(times.wait, [&] { msg = comm.receive(owner(t), kScanTag); });
-            timed(times.append, [&] {
-                unpack_scan(msg,
-                            "scan " + std::to_string(t) + " from rank " + std::to_string(owner(t)),
-                            encoder);
-            });
+            receive_scan(t);
         } else if (independent) {
             continue;  // another rank's scan, not needed here
         } else if (owner(t) == comm.rank()) {
@@ -242,13 +245,7 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
             if (own && own->index == t + 1)
                 timed(times.mark,
                       [&] { own->marks = encoder.mark_earlier(own->scan, own->sigmas); });
-            std::vector<std::uint8_t> msg;
-            timed(times.wait, [&] { msg = comm.receive(owner(t), kScanTag); });
-            timed(times.append, [&] {
-                unpack_scan(msg,
-                            "scan " + std::to_string(t) + " from rank " + std::to_string(owner(t)),
-                            encoder);
-            });
+            receive_scan(t);
         }
         const CompactScanReport& r = encoder.so_far().scans.back();
         points += r.points;
