@@ -138,9 +138,9 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
         if (m.coded)
             encoder.add_coded_scan(std::move(m.coded->info), std::move(m.coded->residual),
                                    std::move(m.coded->report));
-        const CompactScanReport& r =
-            m.coded ? encoder.so_far().scans.back()
-                    : encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
+        else
+            encoder.add_scan(*m.scan, *m.sigmas, m.alpha, config.likelihood.lambda, {});
+        const CompactScanReport& r = encoder.so_far().scans.back();
         points += r.points;
         residual_bytes += r.residual_bytes;
         progress.update(++done,

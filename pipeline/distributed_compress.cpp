@@ -200,29 +200,35 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
                         encoder);
         });
     };
+    // This rank's scan t is coded: load its next one.
+    const auto next_own = [&](std::size_t t) {
+        ++times.own_scans;
+        own.reset();
+        if (t + ranks < n_scans) own = load(t + ranks);
+    };
     for (std::size_t t = 0; t < n_scans; ++t) {
         if (me == fail_rank && t == fail_after) {
             spdlog::warn("RECUR3D_TEST_FAIL_RANK: {} dies after {} scans", mpi::rank_label(), t);
             std::raise(SIGKILL);
         }
-        if (independent && owner(t) == comm.rank()) {
-            timed(times.code, [&] {
-                CodedScan c = code_scan_alone(own->scan, own->sigmas, own->alpha,
-                                              config.likelihood.lambda, config.codec);
-                encoder.add_coded_scan(std::move(c.info), std::move(c.residual),
-                                       std::move(c.report));
-            });
-            if (me != 0) {
-                const std::vector<std::uint8_t> msg = pack_last_scan(encoder.so_far());
-                timed(times.send, [&] { comm.send(0, kScanTag, msg); });
+        if (independent) {
+            if (owner(t) == comm.rank()) {
+                timed(times.code, [&] {
+                    CodedScan c = code_scan_alone(own->scan, own->sigmas, own->alpha,
+                                                  config.likelihood.lambda, config.codec);
+                    encoder.add_coded_scan(std::move(c.info), std::move(c.residual),
+                                           std::move(c.report));
+                });
+                if (me != 0) {
+                    const std::vector<std::uint8_t> msg = pack_last_scan(encoder.so_far());
+                    timed(times.send, [&] { comm.send(0, kScanTag, msg); });
+                }
+                next_own(t);
+            } else if (me == 0) {
+                receive_scan(t);
+            } else {
+                continue;  // another rank's scan, not needed here
             }
-            ++times.own_scans;
-            own.reset();
-            if (t + ranks < n_scans) own = load(t + ranks);
-        } else if (independent && me == 0) {
-            receive_scan(t);
-        } else if (independent) {
-            continue;  // another rank's scan, not needed here
         } else if (owner(t) == comm.rank()) {
             if (!own->marks)
                 timed(times.mark,
@@ -236,10 +242,8 @@ CompressOutcome compress_distributed(const io::ScanSource& source,
             timed(times.send, [&] {
                 for (std::size_t k = 1; k < ranks; ++k) comm.send(owner(t + k), kScanTag, msg);
             });
-            ++times.own_scans;
             timed(times.merge, [&] { encoder.consolidate(); });
-            own.reset();
-            if (t + ranks < n_scans) own = load(t + ranks);
+            next_own(t);
         } else {
             // Test the next own scan against all that is known while scan t is coded elsewhere.
             if (own && own->index == t + 1)

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <string>
 
 #include "io/dataset_reader.hpp"
 #include "io/r3d_file.hpp"
@@ -88,11 +89,13 @@ Scene& scene(std::int64_t index) {
     return s;
 }
 
-void set_rate(benchmark::State& state, const Scene& s) {
+// Points per second, and a label: the scene, its points and `what` (default: the direct file's
+// bytes).
+void set_rate(benchmark::State& state, const Scene& s, std::string what = "") {
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
                             static_cast<std::int64_t>(s.data.total_points()));
-    state.SetLabel(s.name + ", " + std::to_string(s.data.total_points()) + " points, " +
-                   std::to_string(s.r3d.size()) + " bytes");
+    if (what.empty()) what = std::to_string(s.r3d.size()) + " bytes";
+    state.SetLabel(s.name + ", " + std::to_string(s.data.total_points()) + " points, " + what);
 }
 
 void Decode(benchmark::State& state) {
@@ -134,9 +137,9 @@ void EncodeAlphabet(benchmark::State& state) {
         words = out.compact.file.alphabet.words;
         instances = out.instances;
     }
-    set_rate(state, s);
-    state.SetLabel(s.name + ", " + std::to_string(s.data.total_points()) + " points, alphabet of " +
-                   std::to_string(words) + " words, " + std::to_string(instances) + " instances");
+    set_rate(state, s,
+             "alphabet of " + std::to_string(words) + " words, " + std::to_string(instances) +
+                 " instances");
 }
 
 BENCHMARK(Decode)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
