@@ -16,6 +16,14 @@ inline constexpr EnumName<WordMode> kWordModeNames[] = {{WordMode::kLearn, "lear
                                                         {WordMode::kNone, "none"}};
 constexpr std::span<const EnumName<WordMode>> enum_names(WordMode) { return kWordModeNames; }
 
+/// How compress --alphabet chooses the instances of the given words.
+enum class KnownAlphabet { kPlace, kLearner };
+inline constexpr EnumName<KnownAlphabet> kKnownAlphabetNames[] = {
+    {KnownAlphabet::kPlace, "place"}, {KnownAlphabet::kLearner, "learner"}};
+constexpr std::span<const EnumName<KnownAlphabet>> enum_names(KnownAlphabet) {
+    return kKnownAlphabetNames;
+}
+
 /// The `codec:` section of the config: how the compact file (.r3d) is made.
 struct CodecConfig {
     ResidualConfig residual;            ///< rate control of the directly coded points
@@ -43,6 +51,19 @@ struct CodecConfig {
     /// hold at least this many points, then every scan is encoded with it on its own (memory
     /// bounded by the sample and one scan); 0 = learn on the whole data set at once.
     std::size_t learn_sample_points = 300000;
+    /// compress --alphabet: "place" keeps a feature's best word where its points fit the data
+    /// and the points it newly explains pay for it (stages/word_placement.hpp; no learner, a few
+    /// lookups a word point); "learner": the paper's scene rebuilding, the learner with the
+    /// alphabet fixed (R̂, ln L and instance reduction over every data point).
+    KnownAlphabet known_alphabet = KnownAlphabet::kPlace;
+    /// With place: candidate features on a cover of this radius (in δ; the learner's is
+    /// features.cover.radius_factor), the share of an instance's word points that must lie
+    /// within 2σ of the data, and the price of an instance in bits (its coded pose and id;
+    /// measured: 43.6 bits on 3DTK scan000) against the bits a point the scan costs coded
+    /// directly.
+    double place_cover_factor = 1.0;
+    double place_min_fit = 0.9;
+    double place_instance_bits = 44.0;
 
     template <class V>
     void visit(V& v) {
@@ -56,12 +77,22 @@ struct CodecConfig {
         v("bytes_criterion", bytes_criterion);
         v("coverage_sigmas", coverage_sigmas);
         v("learn_sample_points", learn_sample_points);
+        v("known_alphabet", known_alphabet);
+        v("place_cover_factor", place_cover_factor);
+        v("place_min_fit", place_min_fit);
+        v("place_instance_bits", place_instance_bits);
     }
     void validate() const {
         residual.validate();
         quantization.validate();
         if (!(coverage_sigmas >= 0.5 && coverage_sigmas <= 1.0))
             throw std::invalid_argument("coverage_sigmas must be in [0.5, 1]");
+        if (!(place_cover_factor > 0.0 && place_cover_factor <= 10.0))
+            throw std::invalid_argument("place_cover_factor must be in (0, 10]");
+        if (!(place_min_fit >= 0.0 && place_min_fit <= 1.0))
+            throw std::invalid_argument("place_min_fit must be in [0, 1]");
+        if (!(place_instance_bits > 0.0 && place_instance_bits < 1e6))
+            throw std::invalid_argument("place_instance_bits must be in (0, 1e6)");
     }
 };
 

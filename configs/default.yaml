@@ -85,6 +85,10 @@ codec:
   bytes_criterion: true
   coverage_sigmas: 0.9
   learn_sample_points: 300000
+  known_alphabet: "place"
+  place_cover_factor: 1.0
+  place_min_fit: 0.9
+  place_instance_bits: 44.0
 # How a run goes and how its pictures look: neither changes a number of the model, so a run
 # resumed or reused with other values here is the same run.
 run:

@@ -127,6 +127,52 @@ codec::ScanFrame frame_of(const io::R3dScan& s) {
     return {s.T_world_sensor, s.alpha_rad, s.sigma_factor};
 }
 
+// A scan's instances coded, their points as the decoder will place them, and per data point
+// what explains it before the residual: 1 = within σ_i of one of those points, 2 = of an
+// earlier scan's decoded point (`earlier`, may be null) and of no instance point, 0 = nothing.
+struct InstancePart {
+    io::R3dInstances record;
+    PointCloud placed;
+    std::vector<std::uint8_t> covered;
+};
+
+InstancePart code_instances(const Scan& scan,
+                            std::span<const double> sigma,
+                            const codec::ScanFrame& frame,
+                            const codec::DecodedAlphabet& alphabet,
+                            const codec::InstanceQuantization& quantization,
+                            std::span<const Instance> instances,
+                            const DecodedIndex* earlier) {
+    InstancePart part;
+    DecodedIndex own;
+    if (!instances.empty()) {
+        if (alphabet.words.empty())
+            throw std::invalid_argument("coding a scan: instances without an alphabet");
+        const auto words = static_cast<std::uint32_t>(alphabet.words.size());
+        part.record.count = static_cast<std::uint32_t>(instances.size());
+        part.record.bytes =
+            codec::encode_instances(instances, words, alphabet.delta_m, frame, quantization);
+        const std::vector<std::vector<codec::DecodedInstance>> decoded{codec::decode_instances(
+            part.record.bytes, part.record.count, words, alphabet.delta_m, frame, quantization)};
+        part.placed = codec::place_instances(alphabet, decoded, nullptr);
+        own.add(part.placed);
+    }
+    part.covered.assign(scan.points.size(), 0);
+    const bool with_earlier = earlier != nullptr && !earlier->empty();
+    if (!own.empty() || with_earlier) {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, part.covered.size(), 1024),
+            [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                    part.covered[i] =
+                        own.within(scan.points[i], sigma[i])
+                            ? 1
+                            : (with_earlier && earlier->within(scan.points[i], sigma[i]) ? 2 : 0);
+            });
+    }
+    return part;
+}
+
 }  // namespace
 
 codec::DecodedAlphabet file_alphabet(const io::R3dFile& file,
@@ -231,42 +277,17 @@ const CompactScanReport& CompactEncoder::add_scan(const Scan& scan,
     rep.name = scan.name;
     rep.points = scan.points.size();
 
-    // 1. The scan's instances, and their R̂ exactly as the decoder will see it.
-    io::R3dInstances& fi = f.instances.emplace_back();
-    DecodedIndex own;
-    PointCloud placed;
-    if (!instances.empty()) {
-        if (st.alphabet.words.empty())
-            throw std::invalid_argument("CompactEncoder::add_scan: instances without an alphabet");
-        const auto words = static_cast<std::uint32_t>(st.alphabet.words.size());
-        fi.count = static_cast<std::uint32_t>(instances.size());
-        fi.bytes = codec::encode_instances(instances, words, st.alphabet.delta_m, frame,
-                                           st.config.quantization);
-        const std::vector<std::vector<codec::DecodedInstance>> decoded{codec::decode_instances(
-            fi.bytes, fi.count, words, st.alphabet.delta_m, frame, st.config.quantization)};
-        placed = codec::place_instances(st.alphabet, decoded, nullptr);
-        own.add(placed);
-        rep.instances = fi.count;
-        rep.instance_bytes = fi.bytes.size();
-    }
-
-    // 2. The points nothing decoded explains yet, coded directly. 1 = within σ_i of one of the
-    // scan's instance points, 2 = of an earlier scan's point (and of no instance point).
-    std::vector<std::uint8_t> covered(scan.points.size(), 0);
-    if (!own.empty() || !st.earlier.empty()) {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, covered.size(), 1024),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                              for (std::size_t i = r.begin(); i != r.end(); ++i)
-                                  covered[i] =
-                                      own.within(scan.points[i], sigma[i])
-                                          ? 1
-                                          : (st.earlier.within(scan.points[i], sigma[i]) ? 2 : 0);
-                          });
-    }
+    InstancePart part = code_instances(scan, sigma, frame, st.alphabet, st.config.quantization,
+                                       instances, &st.earlier);
+    rep.instances = part.record.count;
+    rep.instance_bytes = part.record.bytes.size();
+    f.instances.push_back(std::move(part.record));
+    const std::vector<std::uint8_t>& covered = part.covered;
     rep.covered_by_instances =
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
     rep.covered_by_earlier =
         static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 2));
+    const PointCloud& placed = part.placed;
     st.code_residual(scan, covered, sigma, alpha_rad, rep, placed);
     return rep;
 }
@@ -342,19 +363,50 @@ CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
                           double lambda,
-                          const CodecConfig& config) {
+                          const CodecConfig& config,
+                          const codec::DecodedAlphabet* alphabet,
+                          std::span<const Instance> instances) {
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("code_scan_alone: one σ per point expected");
     CodedScan c;
     c.info = scan_info(scan, alpha_rad, lambda);
     c.report.name = scan.name;
     c.report.points = scan.points.size();
-    const std::vector<std::uint8_t> covered(scan.points.size(), 0);
+    std::vector<std::uint8_t> covered;
+    if (instances.empty()) {
+        covered.assign(scan.points.size(), 0);
+    } else {
+        if (alphabet == nullptr)
+            throw std::invalid_argument("code_scan_alone: instances without an alphabet");
+        InstancePart part = code_instances(scan, sigmas, frame_of(c.info), *alphabet,
+                                           config.quantization, instances, nullptr);
+        c.instances = std::move(part.record);
+        c.report.instances = c.instances.count;
+        c.report.instance_bytes = c.instances.bytes.size();
+        covered = std::move(part.covered);
+        c.report.covered_by_instances =
+            static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
+    }
     c.residual = codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor,
                                         alpha_rad, config.residual, &c.report.residual, nullptr);
     c.report.residual_bytes = c.residual.bytes();
     return c;
 }
+
+void CompactEncoder::add_coded_scan(CodedScan scan) {
+    State& st = *state_;
+    if (scan.instances.count > 0 && st.alphabet.words.empty())
+        throw std::invalid_argument(
+            "CompactEncoder::add_coded_scan: instances without an alphabet");
+    if (scan.instances.count > 0 && st.config.cross_scan)
+        throw std::logic_error(
+            "CompactEncoder::add_coded_scan: a scan with instances cannot join a file with the "
+            "cross-scan test (its instance points would be needed)");
+    add_coded_scan(std::move(scan.info), std::move(scan.residual), std::move(scan.report));
+    st.out.file.instances.back() = std::move(scan.instances);
+}
+
+const codec::DecodedAlphabet& CompactEncoder::alphabet() const { return state_->alphabet; }
 
 void CompactEncoder::consolidate() {
     State& st = *state_;

@@ -55,6 +55,8 @@ struct CompactResult {
     std::vector<CompactScanReport> scans;
 };
 
+struct CodedScan;
+
 /// Builds a compact file scan by scan, so a data set streams through it: the alphabet once,
 /// then per scan (in data-set order) its instances and the points nothing decoded so far
 /// explains within σ_i — neither the scan's own instance points nor, with codec.cross_scan,
@@ -98,6 +100,11 @@ public:
                                              EarlierMarks marks);
     /// Appends a scan another process coded: its record, residual and report as it made them.
     void add_coded_scan(io::R3dScan info, codec::ResidualScan residual, CompactScanReport report);
+    /// Appends a scan code_scan_alone coded, its instances too (not with codec.cross_scan:
+    /// logic_error, since the cross-scan index would need its instance points).
+    void add_coded_scan(CodedScan scan);
+    /// The alphabet's words as the decoder sees them (empty before set_alphabet).
+    const codec::DecodedAlphabet& alphabet() const;
     /// Moves the scans added by add_scan_marked and add_coded_scan into the cross-scan index
     /// proper (kept apart until then so that add_scan_marked tests against them alone).
     void consolidate();
@@ -111,17 +118,22 @@ private:
 
 /// A scan coded on its own: with codec.cross_scan off no scan depends on another, so scans can
 /// be coded in parallel (threads, MPI ranks) and appended in order with add_coded_scan. The
-/// same record, residual and report as CompactEncoder::add_scan without instances makes.
+/// same record, instances, residual and report as CompactEncoder::add_scan makes.
 struct CodedScan {
     io::R3dScan info;
+    io::R3dInstances instances;  ///< empty without instances
     codec::ResidualScan residual;
     CompactScanReport report;
 };
+/// `alphabet`: the words as the decoder sees them (CompactEncoder::alphabet()), needed when
+/// `instances` is not empty.
 CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
                           double lambda,
-                          const CodecConfig& config);
+                          const CodecConfig& config,
+                          const codec::DecodedAlphabet* alphabet = nullptr,
+                          std::span<const Instance> instances = {});
 
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);

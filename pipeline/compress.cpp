@@ -4,16 +4,24 @@
 
 #include <spdlog/spdlog.h>
 #include <tbb/flow_graph.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <mutex>
 
+#include "io/model_file.hpp"
 #include "pipeline/estimate.hpp"
+#include "pipeline/evaluation.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/random.hpp"
+#include "pipeline/sanity.hpp"
+#include "stages/feature_extraction.hpp"
 #include "stages/likelihood.hpp"
+#include "stages/word_placement.hpp"
 
 namespace recur3d::pipeline {
 namespace {
@@ -70,6 +78,110 @@ std::filesystem::path scan_model_path(const std::string& model_path) {
     std::filesystem::path p(model_path);
     p.replace_extension(".scan.h5");
     return p;
+}
+
+// compress --alphabet with codec.known_alphabet = place, scan by scan and scans in parallel:
+// the scan coded directly first (the file of a scan that keeps no instance, and the price of
+// its points), features on a coarser cover cut as the alphabet's words were (none below the
+// support an instance needs to pay), every feature's best word kept where it fits and pays
+// (place_words), then the scan coded with its instances. With codec.cross_scan a scan's coding
+// depends on the scans before it, so the scans with instances are coded in order at the end.
+void encode_placing(const Dataset& data,
+                    const PipelineConfig& config,
+                    const CompressRequest& request,
+                    const CompactInput& in,
+                    CompressOutcome& out) {
+    const io::ModelFile source = io::read_model_file(request.alphabet_path);
+    FeatureConfig features = model_config(source, request.alphabet_path).features;
+    features.cover.radius_factor = config.codec.place_cover_factor;
+    spdlog::info("compress: placing the {} words of {} (delta {} m) on {} scans",
+                 source.alphabet.words.size(), request.alphabet_path, source.alphabet.delta_m,
+                 data.scans.size());
+    warn_about_settings(data, config);
+    const std::size_t n_scans = data.scans.size();
+    std::vector<std::size_t> offset(n_scans + 1, 0);
+    for (std::size_t s = 0; s < n_scans; ++s)
+        offset[s + 1] = offset[s] + data.scans[s].points.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    CompactEncoder encoder(config.codec, in.writer, in.config_yaml);
+    encoder.set_alphabet(source.alphabet, source.epsilon_m);
+    struct Work {
+        CodedScan direct;
+        CodedScan coded;  // with its instances, when it has some and they can be coded here
+        std::vector<Instance> instances;
+        std::size_t candidates = 0, fitting = 0;
+    };
+    std::vector<Work> work(n_scans);
+    std::mutex progress_mutex;  // Progress is not thread-safe
+    std::size_t done = 0;
+    Progress progress("encode", n_scans, request.show_progress && n_scans > 1);
+    tbb::parallel_for(std::size_t{0}, n_scans, [&](std::size_t s) {
+        const Scan& scan = data.scans[s];
+        const auto sigmas = in.sigmas.subspan(offset[s], scan.points.size());
+        Work& w = work[s];
+        w.direct = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec);
+        PlacementConfig place;
+        place.coverage_sigmas = config.codec.coverage_sigmas;
+        place.min_fit = config.codec.place_min_fit;
+        place.bits_per_point =
+            std::max(8.0 * static_cast<double>(w.direct.residual.bytes()) /
+                         static_cast<double>(std::max<std::size_t>(scan.points.size(), 1)),
+                     0.01);
+        place.bits_per_instance = config.codec.place_instance_bits;
+        FeatureConfig fc = features;
+        fc.cover.min_support = std::max<std::size_t>(fc.cover.min_support, min_gain(place));
+        const std::vector<Feature> f =
+            extract_scan_features(scan, static_cast<std::uint32_t>(s), fc).features;
+        Placement p = place_words(scan, sigmas, f, source.alphabet, config.model, place);
+        w.candidates = p.candidates;
+        w.fitting = p.fitting;
+        w.instances = std::move(p.instances);
+        if (!w.instances.empty() && !config.codec.cross_scan)
+            w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
+                                      &encoder.alphabet(), w.instances);
+        const std::lock_guard lock(progress_mutex);
+        progress.update(++done);
+    });
+    progress.finish();
+    out.learn_s = seconds_since(t0);  // the whole per-scan work: coding, features, placing
+
+    const auto t1 = std::chrono::steady_clock::now();
+    CompactEncoder direct(config.codec, in.writer, in.config_yaml);
+    std::size_t candidates = 0, fitting = 0, instances = 0;
+    for (std::size_t s = 0; s < n_scans; ++s) {
+        Work& w = work[s];
+        candidates += w.candidates;
+        fitting += w.fitting;
+        instances += w.instances.size();
+        if (!config.codec.cross_scan) direct.add_coded_scan(w.direct);
+        if (w.instances.empty() && !config.codec.cross_scan)
+            encoder.add_coded_scan(std::move(w.direct));
+        else if (!config.codec.cross_scan)
+            encoder.add_coded_scan(std::move(w.coded));
+        else
+            encoder.add_scan(data.scans[s],
+                             in.sigmas.subspan(offset[s], data.scans[s].points.size()),
+                             in.sigma_alpha[s], in.lambda, w.instances);
+        w = Work{};
+    }
+    out.compact = encoder.finish();
+    out.instances = instances;
+    if (!config.codec.cross_scan) {
+        const CompactResult d = direct.finish();
+        out.direct_bytes = d.bytes.size();
+        const std::size_t n = data.total_points();
+        out.bits_per_point_direct =
+            n > 0 ? 8.0 * static_cast<double>(section_bytes(d, "RESI")) / static_cast<double>(n)
+                  : 0.0;
+    }
+    out.codec_s = seconds_since(t1);
+    spdlog::info(
+        "compress: {} features took a word, {} of those fit the data, {} instances kept; {} "
+        "bytes{}",
+        candidates, fitting, instances, out.compact.bytes.size(),
+        out.direct_bytes > 0
+            ? fmt::format(" (every point coded directly: {} bytes)", out.direct_bytes)
+            : std::string());
 }
 
 }  // namespace
@@ -201,12 +313,20 @@ CompressOutcome compress_dataset(const Dataset& data,
     in.lambda = config.likelihood.lambda;
     in.writer = std::string("recur3d ") + RECUR3D_VERSION_STRING;
     in.config_yaml = compact_config_text(config);
+    if (!request.alphabet_path.empty() &&
+        config.codec.known_alphabet == codec::KnownAlphabet::kPlace) {
+        encode_placing(data, config, request, in, out);
+        count_inliers(out);
+        log_scans(out);
+        return out;
+    }
 
     // Every point coded directly: the price of a point for the bytes criterion, and the file
     // any model must beat.
     auto t0 = std::chrono::steady_clock::now();
     CompactResult direct = compress_model(in, config.codec);
     out.codec_s = seconds_since(t0);
+    const double t_features = seconds_since(t0);
     out.direct_bytes = direct.bytes.size();
     const std::size_t n = data.total_points();
     out.bits_per_point_direct =

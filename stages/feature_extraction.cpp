@@ -5,6 +5,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
 #include "stages/knn.hpp"
 
 namespace recur3d {
@@ -22,6 +24,20 @@ FeatureCounts DatasetFeatures::total() const {
     }
     return t;
 }
+
+namespace {
+
+// Points within δ of the feature point (strictly, as compute_feature counts its support) among
+// the sorted hits of its radius query.
+std::uint32_t support_within(const std::vector<Neighbor>& hits, double delta) {
+    const auto r = static_cast<float>(delta);
+    return static_cast<std::uint32_t>(
+        std::partition_point(hits.begin(), hits.end(),
+                             [&](const Neighbor& h) { return h.squared_dist < r * r; }) -
+        hits.begin());
+}
+
+}  // namespace
 
 ScanFeatures extract_scan_features(const Scan& scan,
                                    std::uint32_t scan_index,
@@ -54,7 +70,14 @@ ScanFeatures extract_scan_features(const Scan& scan,
                               const std::uint32_t i =
                                   k < n_interest ? interest.points[k] : uniform[k - n_interest];
                               tree.radius_search(scan.points[i], reach, hits);
-                              all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
+                              if (config.cover.min_support > 0 &&
+                                  support_within(hits, delta) < config.cover.min_support) {
+                                  // dropped below: not worth its normal, frame and descriptor
+                                  all[k].point_index = i;
+                                  all[k].support = support_within(hits, delta);
+                              } else {
+                                  all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
+                              }
                               all[k].kind =
                                   k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;
                               all[k].scan = scan_index;

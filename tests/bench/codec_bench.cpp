@@ -4,7 +4,8 @@
 // known alphabet ≥ 1 M points/s on 2 cores), in points of the original per second:
 //   Decode/S          parse + decode the .r3d bytes to world-frame points (no file I/O)
 //   EncodeDirect/S    compress with every point coded directly (codec.words none, the default)
-//   EncodeAlphabet/S  compress with a known alphabet (features, matching, instances, residual)
+//   EncodeAlphabet/S  compress with a known alphabet (features, placing the words, residual)
+//   EncodeAlphabetLearner/S  the same through the learner (codec.known_alphabet = learner)
 // S: 0 = the simulated corridor_person preset, 1/2/3 = room_scan1, KITTI 000000, 3DTK scan000
 // from ../shared/data/real (skipped when absent). Run and compare the medians:
 //   build/tests/codec_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -121,7 +122,8 @@ void EncodeDirect(benchmark::State& state) {
     set_rate(state, s);
 }
 
-void EncodeAlphabet(benchmark::State& state) {
+// compress --alphabet as configured: codec.known_alphabet place (the default) or learner.
+void encode_alphabet(benchmark::State& state, codec::KnownAlphabet how) {
     const Scene& s = scene(state.range(0));
     if (!s.present) return state.SkipWithError("../shared/data/real is absent");
     CompressRequest request;
@@ -130,21 +132,33 @@ void EncodeAlphabet(benchmark::State& state) {
     request.model_path =
         (fs::temp_directory_path() / "recur3d_codec_bench" / (s.name + "_enc.h5")).string();
     request.show_progress = false;
-    std::size_t words = 0, instances = 0;
+    PipelineConfig config = s.config;
+    config.codec.known_alphabet = how;
+    std::size_t words = 0, instances = 0, bytes = 0;
     for (auto _ : state) {
-        const auto out = compress_dataset(s.data, s.config, request);
+        const auto out = compress_dataset(s.data, config, request);
         benchmark::DoNotOptimize(out.compact.bytes.data());
         words = out.compact.file.alphabet.words;
         instances = out.instances;
+        bytes = out.compact.bytes.size();
     }
     set_rate(state, s,
              "alphabet of " + std::to_string(words) + " words, " + std::to_string(instances) +
-                 " instances");
+                 " instances, " + std::to_string(bytes) + " bytes");
+}
+
+void EncodeAlphabet(benchmark::State& state) {
+    encode_alphabet(state, codec::KnownAlphabet::kPlace);
+}
+
+void EncodeAlphabetLearner(benchmark::State& state) {
+    encode_alphabet(state, codec::KnownAlphabet::kLearner);
 }
 
 BENCHMARK(Decode)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(EncodeDirect)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(EncodeAlphabet)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(EncodeAlphabetLearner)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace recur3d::pipeline

@@ -103,6 +103,45 @@ TEST(Compact, RoundTripThroughBytesIsBitExactAndThreadIndependent) {
     }
 }
 
+// A scan with instances coded on its own (code_scan_alone, as compress --alphabet does in
+// parallel) and appended is the file CompactEncoder::add_scan makes, bit for bit.
+TEST(Compact, ScansWithInstancesCodedAloneEqualTheEncodersOwn) {
+    const Prepared p = prepare(scene(), learned());
+    const RunResult& r = learned();
+    ASSERT_GT(r.file.model.instances.size(), 100U);
+    const CodecConfig config;  // cross_scan off
+    CompactEncoder direct(config, "test", "a: 1\n"), alone(config, "test", "a: 1\n");
+    direct.set_alphabet(r.file.alphabet, r.file.epsilon_m);
+    alone.set_alphabet(r.file.alphabet, r.file.epsilon_m);
+    std::size_t offset = 0, with_instances = 0;
+    for (std::size_t s = 0; s < scene().scans.size(); ++s) {
+        const Scan& scan = scene().scans[s];
+        std::vector<Instance> mine;
+        for (std::size_t k = 0; k < r.file.model.instances.size(); ++k)
+            if (p.instance_scan[k] == s) mine.push_back(r.file.model.instances[k]);
+        with_instances += !mine.empty();
+        const auto sig = std::span<const double>(p.sigmas).subspan(offset, scan.points.size());
+        direct.add_scan(scan, sig, p.alpha[s], 1.0, mine);
+        alone.add_coded_scan(
+            code_scan_alone(scan, sig, p.alpha[s], 1.0, config, &alone.alphabet(), mine));
+        EXPECT_EQ(direct.so_far().scans.back().covered_by_instances,
+                  alone.so_far().scans.back().covered_by_instances);
+        offset += scan.points.size();
+    }
+    EXPECT_GE(with_instances, 2U);
+    EXPECT_EQ(direct.finish().bytes, alone.finish().bytes);
+    // With the cross-scan test a coded scan's instance points would be missing from the index.
+    CodecConfig cross = config;
+    cross.cross_scan = true;
+    CompactEncoder refused(cross, "test", "");
+    refused.set_alphabet(r.file.alphabet, r.file.epsilon_m);
+    CodedScan c = code_scan_alone(
+        scene().scans[0], std::span<const double>(p.sigmas).first(scene().scans[0].points.size()),
+        p.alpha[0], 1.0, cross, &refused.alphabet(),
+        std::span<const Instance>(r.file.model.instances).first(1));
+    EXPECT_THROW(refused.add_coded_scan(std::move(c)), std::logic_error);
+}
+
 // The streamed compress (scans read one by one from the file, a window of them in flight)
 // writes the file that coding the whole data set in memory writes, whatever the window and
 // the thread count: with the cross-scan test (scan by scan, in order) and without it (scans

@@ -143,6 +143,52 @@ TEST_F(CompressCommand, DamagedFilesAreRefusedNamingTheSection) {
 
 // A known alphabet encodes the scans; linked, the alphabet is stored once in its own file, the
 // .r3d keeps its hash, and decoding needs that file.
+// compress --alphabet places the words (codec.known_alphabet = place, the default) without the
+// learner: the same bytes at 1 and 2 threads, instances in the file, and a decoded file that
+// meets the inlier target; the learner's way (the paper's scene rebuilding) still works.
+TEST_F(CompressCommand, KnownAlphabetPlacedIsThreadIndependentAndMeetsTheTarget) {
+    const fs::path scene = dir_ / "scene.h5";
+    const fs::path model = dir_ / "placed_words.h5";
+    ASSERT_EQ(test::run_recur3d("learn --input " + scene.string() + " --out " + model.string() +
+                                " --set learning.max_candidates=20 "
+                                "--set learning.candidates_per_round=5"),
+              0);
+    const fs::path a = dir_ / "placed1.r3d", b = dir_ / "placed2.r3d", json = dir_ / "placed.json";
+    ASSERT_EQ(test::run_recur3d("compress --json --threads 1 --input " + scene.string() +
+                                    " --alphabet " + model.string() + " --out " + a.string(),
+                                json),
+              0);
+    ASSERT_EQ(test::run_recur3d("compress --threads 2 --input " + scene.string() + " --alphabet " +
+                                model.string() + " --out " + b.string()),
+              0);
+    EXPECT_EQ(test::file_bytes(a), test::file_bytes(b));
+    const std::string js = test::file_bytes(json);
+    const auto at = js.find("\"instances\": ");
+    ASSERT_NE(at, std::string::npos) << js;
+    EXPECT_GT(std::stoul(js.substr(at + 13)), 0U) << js;
+    EXPECT_FALSE(fs::exists(dir_ / "placed1.model.h5"));  // no learner, no model file
+
+    const fs::path ply = dir_ / "placed_decoded.ply", m = dir_ / "placed_measure.json";
+    ASSERT_EQ(test::run_recur3d("decompress " + a.string() + " --out " + ply.string()), 0);
+    ASSERT_EQ(test::run_recur3d("measure --json --input " + scene.string() + " --decoded " +
+                                    ply.string() + " --bytes " + std::to_string(fs::file_size(a)),
+                                m),
+              0);
+    const std::string measured = test::file_bytes(m);
+    const auto in = measured.find("\"inliers\": ");
+    ASSERT_NE(in, std::string::npos) << measured;
+    EXPECT_GE(std::stod(measured.substr(in + 11)), 0.95) << measured;
+
+    const fs::path c = dir_ / "learner.r3d";
+    ASSERT_EQ(
+        test::run_recur3d("compress --input " + scene.string() + " --alphabet " + model.string() +
+                          " --out " + c.string() + " --set codec.known_alphabet=learner"),
+        0);
+    EXPECT_EQ(
+        test::run_recur3d("decompress " + c.string() + " --out " + (dir_ / "learner.ply").string()),
+        0);
+}
+
 TEST_F(CompressCommand, KnownAlphabetLinkedByHash) {
     const fs::path scene = dir_ / "scene.h5";
     const fs::path model = dir_ / "words.h5";

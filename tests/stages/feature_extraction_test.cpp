@@ -153,6 +153,34 @@ TEST(FeatureExtraction, BitIdenticalOneVsFourThreads) {
     }
 }
 
+// A feature below cover.min_support is dropped before its normal, frame and descriptor are
+// computed: the features kept are those of extracting everything and dropping afterwards.
+TEST(FeatureExtraction, MinSupportDropsTheSameFeaturesAsFilteringAfterwards) {
+    const Scan scan = room_scan();
+    FeatureConfig all;
+    FeatureConfig gated = all;
+    gated.cover.min_support = 40;
+    const ScanFeatures a = extract_scan_features(scan, 0, all);
+    const ScanFeatures b = extract_scan_features(scan, 0, gated);
+    std::vector<const Feature*> kept;
+    for (const Feature& f : a.features)
+        if (f.support >= gated.cover.min_support) kept.push_back(&f);
+    ASSERT_GT(kept.size(), 10U);
+    ASSERT_LT(kept.size(), a.features.size());  // the gate drops some
+    EXPECT_EQ(b.counts.rejected_support, a.features.size() - kept.size());
+    ASSERT_EQ(b.features.size(), kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+        const Feature& x = *kept[k];
+        const Feature& y = b.features[k];
+        ASSERT_EQ(x.point_index, y.point_index) << k;
+        EXPECT_EQ(x.kind, y.kind);
+        EXPECT_EQ(x.support, y.support);
+        EXPECT_EQ(x.normal_source, y.normal_source);
+        EXPECT_TRUE(x.T_world_feature.matrix() == y.T_world_feature.matrix()) << k;
+        EXPECT_EQ(x.descriptor, y.descriptor) << k;
+    }
+}
+
 // Recurrence over interest points: copy 2 is copy 1 turned 1 rad about the sensor, i.e. 114.59
 // beams over, so its samples fall 0.59 beam off those of copy 1. The test is stated over
 // interest points because the uniform cover cannot promise a copy-2 feature within 3 cm of the
