@@ -80,6 +80,16 @@ std::filesystem::path scan_model_path(const std::string& model_path) {
     return p;
 }
 
+// The steps of `steps` next to `chosen` (itself and its neighbours); all of them if `chosen`
+// is not one.
+std::vector<double> steps_near(const std::vector<double>& steps, double chosen) {
+    const auto it = std::find(steps.begin(), steps.end(), chosen);
+    if (it == steps.end()) return steps;
+    const auto i = it - steps.begin();
+    return {steps.begin() + std::max<std::ptrdiff_t>(i - 1, 0),
+            steps.begin() + std::min<std::ptrdiff_t>(i + 2, std::ssize(steps))};
+}
+
 // compress --alphabet with codec.known_alphabet = place, scan by scan and scans in parallel:
 // the scan coded directly first (the file of a scan that keeps no instance, and the price of
 // its points), features on a coarser cover cut as the alphabet's words were (none below the
@@ -109,7 +119,7 @@ void encode_placing(const Dataset& data,
         CodedScan direct;
         CodedScan coded;  // with its instances, when it has some and they can be coded here
         std::vector<Instance> instances;
-        std::size_t candidates = 0, fitting = 0;
+        std::size_t candidates = 0, fitting = 0, dropped = 0;
     };
     std::vector<Work> work(n_scans);
     std::mutex progress_mutex;  // Progress is not thread-safe
@@ -129,16 +139,36 @@ void encode_placing(const Dataset& data,
                      0.01);
         place.bits_per_instance = config.codec.place_instance_bits;
         FeatureConfig fc = features;
-        fc.cover.min_support = std::max<std::size_t>(fc.cover.min_support, min_gain(place));
+        fc.cover.min_support =
+            std::max(fc.cover.min_support, static_cast<unsigned>(min_gain(place)));
         const std::vector<Feature> f =
             extract_scan_features(scan, static_cast<std::uint32_t>(s), fc).features;
         Placement p = place_words(scan, sigmas, f, source.alphabet, config.model, place);
         w.candidates = p.candidates;
         w.fitting = p.fitting;
         w.instances = std::move(p.instances);
-        if (!w.instances.empty() && !config.codec.cross_scan)
-            w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
+        if (!w.instances.empty() && !config.codec.cross_scan) {
+            // The residual is the direct one less what the instances explain: rate control
+            // tries the angular steps next to the direct coding's choice, all of them only if
+            // those miss the target.
+            CodecConfig near = config.codec;
+            near.residual.angle_factors = steps_near(config.codec.residual.angle_factors,
+                                                     w.direct.report.residual.angle_factor);
+            w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, near,
                                       &encoder.alphabet(), w.instances);
+            if (!w.coded.report.residual.target_met &&
+                near.residual.angle_factors != config.codec.residual.angle_factors)
+                w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
+                                          &encoder.alphabet(), w.instances);
+            // The least rate found: instances that do not make the scan smaller are dropped
+            // (the holes they leave in the residual's grid can cost more than they save).
+            if (w.coded.instances.bytes.size() + w.coded.residual.bytes() >=
+                w.direct.residual.bytes()) {
+                w.dropped = w.instances.size();
+                w.instances.clear();
+                w.coded = CodedScan{};
+            }
+        }
         const std::lock_guard lock(progress_mutex);
         progress.update(++done);
     });
@@ -147,11 +177,13 @@ void encode_placing(const Dataset& data,
 
     const auto t1 = std::chrono::steady_clock::now();
     CompactEncoder direct(config.codec, in.writer, in.config_yaml);
-    std::size_t candidates = 0, fitting = 0, instances = 0;
+    std::size_t candidates = 0, fitting = 0, instances = 0, dropped = 0, dropped_scans = 0;
     for (std::size_t s = 0; s < n_scans; ++s) {
         Work& w = work[s];
         candidates += w.candidates;
         fitting += w.fitting;
+        dropped += w.dropped;
+        dropped_scans += w.dropped > 0;
         instances += w.instances.size();
         if (!config.codec.cross_scan) direct.add_coded_scan(w.direct);
         if (w.instances.empty() && !config.codec.cross_scan)
@@ -167,14 +199,38 @@ void encode_placing(const Dataset& data,
     out.compact = encoder.finish();
     out.instances = instances;
     if (!config.codec.cross_scan) {
-        const CompactResult d = direct.finish();
+        CompactResult d = direct.finish();
         out.direct_bytes = d.bytes.size();
         const std::size_t n = data.total_points();
         out.bits_per_point_direct =
             n > 0 ? 8.0 * static_cast<double>(section_bytes(d, "RESI")) / static_cast<double>(n)
                   : 0.0;
+        // The least rate found: when the instances kept do not pay for the alphabet stored
+        // with them (or none was kept), the file is the direct one and holds no alphabet. A
+        // linked alphabet is paid once for all the files that link it: each scan's own choice
+        // stands.
+        const bool direct_smaller =
+            request.alphabet_linked ? instances == 0 : d.bytes.size() <= out.compact.bytes.size();
+        if (!source.alphabet.words.empty() && direct_smaller) {
+            if (instances > 0)
+                spdlog::info(
+                    "compress: {} instances save less than the alphabet costs ({} bytes against "
+                    "{} coded directly); the file holds no alphabet",
+                    instances, out.compact.bytes.size(), d.bytes.size());
+            else
+                spdlog::info("compress: no instance paid on any scan; the file holds no alphabet");
+            out.words_dropped = true;
+            instances = 0;
+            out.instances = 0;
+            out.compact = std::move(d);
+        }
     }
     out.codec_s = seconds_since(t1);
+    if (dropped > 0)
+        spdlog::info(
+            "compress: {} instances on {} scans did not make their scan smaller: those scans are "
+            "coded directly",
+            dropped, dropped_scans);
     spdlog::info(
         "compress: {} features took a word, {} of those fit the data, {} instances kept; {} "
         "bytes{}",
@@ -326,7 +382,6 @@ CompressOutcome compress_dataset(const Dataset& data,
     auto t0 = std::chrono::steady_clock::now();
     CompactResult direct = compress_model(in, config.codec);
     out.codec_s = seconds_since(t0);
-    const double t_features = seconds_since(t0);
     out.direct_bytes = direct.bytes.size();
     const std::size_t n = data.total_points();
     out.bits_per_point_direct =

@@ -25,6 +25,8 @@ struct CompressRequest {
     bool serial = false;            ///< the serial driver instead of the flow graph
     RoundEvaluator evaluate_round;  ///< learning rounds (empty: in process; MPI: over the ranks)
     bool write_outputs = true;      ///< false: write no model file (MPI ranks other than 0)
+    bool alphabet_linked = false;   ///< the alphabet goes to its own file (--link-alphabet), paid
+                                    ///< once for every file that links it, not by this one
 };
 
 /// The compact file and how it was made.

@@ -85,6 +85,7 @@ int run_compress(const CompressOptions& o, const GlobalOptions& global) {
     request.show_progress = !global.quiet;
     request.serial = o.serial;
     request.write_outputs = comm.rank() == 0;
+    request.alphabet_linked = !o.link_alphabet.empty();
     request.show_progress = request.show_progress && comm.rank() == 0;
     if (comm.distributed()) request.evaluate_round = distributed_round_evaluator(comm);
     // Without words every scan is coded on its own (against the decoded earlier ones): the data

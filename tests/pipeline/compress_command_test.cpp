@@ -144,8 +144,9 @@ TEST_F(CompressCommand, DamagedFilesAreRefusedNamingTheSection) {
 // A known alphabet encodes the scans; linked, the alphabet is stored once in its own file, the
 // .r3d keeps its hash, and decoding needs that file.
 // compress --alphabet places the words (codec.known_alphabet = place, the default) without the
-// learner: the same bytes at 1 and 2 threads, instances in the file, and a decoded file that
-// meets the inlier target; the learner's way (the paper's scene rebuilding) still works.
+// learner: the same bytes at 1 and 2 threads, instances in the file, no larger than the direct
+// coding, and a decoded file that meets the inlier target; the learner's way (the paper's scene
+// rebuilding) still works.
 TEST_F(CompressCommand, KnownAlphabetPlacedIsThreadIndependentAndMeetsTheTarget) {
     const fs::path scene = dir_ / "scene.h5";
     const fs::path model = dir_ / "placed_words.h5";
@@ -154,12 +155,15 @@ TEST_F(CompressCommand, KnownAlphabetPlacedIsThreadIndependentAndMeetsTheTarget)
                                 "--set learning.candidates_per_round=5"),
               0);
     const fs::path a = dir_ / "placed1.r3d", b = dir_ / "placed2.r3d", json = dir_ / "placed.json";
+    // Linked, the alphabet is not paid by this small file: its scans keep the instances that
+    // make them smaller.
+    const std::string link = " --link-alphabet " + (dir_ / "placed.r3a").string();
     ASSERT_EQ(test::run_recur3d("compress --json --threads 1 --input " + scene.string() +
-                                    " --alphabet " + model.string() + " --out " + a.string(),
+                                    " --alphabet " + model.string() + link + " --out " + a.string(),
                                 json),
               0);
     ASSERT_EQ(test::run_recur3d("compress --threads 2 --input " + scene.string() + " --alphabet " +
-                                model.string() + " --out " + b.string()),
+                                model.string() + link + " --out " + b.string()),
               0);
     EXPECT_EQ(test::file_bytes(a), test::file_bytes(b));
     const std::string js = test::file_bytes(json);
@@ -167,6 +171,16 @@ TEST_F(CompressCommand, KnownAlphabetPlacedIsThreadIndependentAndMeetsTheTarget)
     ASSERT_NE(at, std::string::npos) << js;
     EXPECT_GT(std::stoul(js.substr(at + 13)), 0U) << js;
     EXPECT_FALSE(fs::exists(dir_ / "placed1.model.h5"));  // no learner, no model file
+    // A scan whose instances do not make it smaller is coded directly, and instances that do
+    // not pay for the alphabet stored with them are not kept: never larger than the file
+    // without words.
+    const fs::path d = dir_ / "placed_direct.r3d", e = dir_ / "placed_embedded.r3d";
+    ASSERT_EQ(test::run_recur3d("compress --input " + scene.string() + " --out " + d.string()), 0);
+    ASSERT_EQ(test::run_recur3d("compress --input " + scene.string() + " --alphabet " +
+                                model.string() + " --out " + e.string()),
+              0);
+    EXPECT_LE(fs::file_size(e), fs::file_size(d));
+    EXPECT_LE(fs::file_size(a), fs::file_size(d));
 
     const fs::path ply = dir_ / "placed_decoded.ply", m = dir_ / "placed_measure.json";
     ASSERT_EQ(test::run_recur3d("decompress " + a.string() + " --out " + ply.string()), 0);

@@ -61,9 +61,12 @@ protected:
             test::run_recur3d("compress --input " + scene + " --out " +
                               (dir_ / "direct.r3d").string() + " --set input.min_range_m=0.01"),
             0);
+        // The learner's placement keeps instances that do not pay (the default placement
+        // codes such a scan directly): a file with word instances to show.
         ASSERT_EQ(test::run_recur3d("compress --input " + scene + " --alphabet " +
                                     (dir_ / "model.h5").string() + " --out " +
-                                    (dir_ / "words.r3d").string()),
+                                    (dir_ / "words.r3d").string() +
+                                    " --set codec.known_alphabet=learner"),
                   0);
     }
     static void TearDownTestSuite() { fs::remove_all(dir_); }

@@ -57,7 +57,9 @@ run('learn', '--input', scene, '--out', model, '--set', 'learning.max_candidates
 run('view', '--model', model, '--input', scene, '--out', viewHtml, '--title', title);
 run('compress', '--input', scene, '--out', r3d);
 run('view', '--model', r3d, '--input', scene, '--out', r3dHtml);
-run('compress', '--input', scene, '--alphabet', model, '--out', r3dWords);  // instances of the words
+// Instances of the words: the learner's placement keeps them where they do not pay (the default
+// placement codes such a scan directly).
+run('compress', '--input', scene, '--alphabet', model, '--out', r3dWords, '--set', 'codec.known_alphabet=learner');
 run('view', '--model', r3dWords, '--input', scene, '--out', r3dWordsHtml);
 
 const browser = await launch(chromium);
