@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 
 #include "io/model_file.hpp"
 #include "pipeline/estimate.hpp"
@@ -120,6 +121,7 @@ void encode_placing(const Dataset& data,
         CodedScan coded;  // with its instances, when it has some and they can be coded here
         std::vector<Instance> instances;
         std::size_t candidates = 0, fitting = 0, dropped = 0;
+        double direct_s = 0.0, features_s = 0.0, place_s = 0.0, code_s = 0.0;
     };
     std::vector<Work> work(n_scans);
     std::mutex progress_mutex;  // Progress is not thread-safe
@@ -129,7 +131,22 @@ void encode_placing(const Dataset& data,
         const Scan& scan = data.scans[s];
         const auto sigmas = in.sigmas.subspan(offset[s], scan.points.size());
         Work& w = work[s];
-        w.direct = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec);
+        auto t = std::chrono::steady_clock::now();
+        const auto lap = [&t] {
+            const double dt = seconds_since(t);
+            t = std::chrono::steady_clock::now();
+            return dt;
+        };
+        // The direct coding (the price of a point, hence the support a feature needs to pay)
+        // and the features' sites, which need no price, side by side.
+        std::optional<FeatureSites> sites;
+        tbb::parallel_invoke(
+            [&] {
+                w.direct =
+                    code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec);
+            },
+            [&] { sites.emplace(find_feature_sites(scan, features)); });
+        w.direct_s = lap();
         PlacementConfig place;
         place.coverage_sigmas = config.codec.coverage_sigmas;
         place.min_fit = config.codec.place_min_fit;
@@ -142,8 +159,11 @@ void encode_placing(const Dataset& data,
         fc.cover.min_support =
             std::max(fc.cover.min_support, static_cast<unsigned>(min_gain(place)));
         const std::vector<Feature> f =
-            extract_scan_features(scan, static_cast<std::uint32_t>(s), fc).features;
+            describe_feature_sites(scan, *sites, static_cast<std::uint32_t>(s), fc).features;
+        sites.reset();
+        w.features_s = lap();
         Placement p = place_words(scan, sigmas, f, source.alphabet, config.model, place);
+        w.place_s = lap();
         w.candidates = p.candidates;
         w.fitting = p.fitting;
         w.instances = std::move(p.instances);
@@ -169,6 +189,11 @@ void encode_placing(const Dataset& data,
                 w.coded = CodedScan{};
             }
         }
+        w.code_s = lap();
+        spdlog::debug(
+            "scan {}: coded directly and features' sites {:.3f} s, features {:.3f} s, placing "
+            "{:.3f} s, coded with instances {:.3f} s",
+            scan.name, w.direct_s, w.features_s, w.place_s, w.code_s);
         const std::lock_guard lock(progress_mutex);
         progress.update(++done);
     });

@@ -39,50 +39,57 @@ std::uint32_t support_within(const std::vector<Neighbor>& hits, double delta) {
 
 }  // namespace
 
-ScanFeatures extract_scan_features(const Scan& scan,
-                                   std::uint32_t scan_index,
-                                   const FeatureConfig& config) {
+FeatureSites find_feature_sites(const Scan& scan, const FeatureConfig& config) {
+    FeatureSites sites{KdTree(scan.points), {}, {}, 0};
+    if (scan.points.empty()) return sites;
+    const double delta = config.delta_m;
+    if (config.interest.enabled) {
+        const RangeImage image(scan, config.range_image);
+        InterestPoints interest =
+            detect_interest_points(scan, image, sites.tree, delta, config.interest);
+        sites.interest = std::move(interest.points);
+        sites.interest_candidates = interest.candidates;
+    }
+    sites.uniform =
+        poisson_disk_cover(scan.points, sites.interest, config.cover.radius_factor * delta);
+    return sites;
+}
+
+ScanFeatures describe_feature_sites(const Scan& scan,
+                                    const FeatureSites& sites,
+                                    std::uint32_t scan_index,
+                                    const FeatureConfig& config) {
     ScanFeatures out;
     out.counts.points = scan.points.size();
     if (scan.points.empty()) return out;
     const double delta = config.delta_m;
-    const KdTree tree(scan.points);
-
-    InterestPoints interest;
-    if (config.interest.enabled) {
-        const RangeImage image(scan, config.range_image);
-        interest = detect_interest_points(scan, image, tree, delta, config.interest);
-    }
-    out.counts.interest_candidates = interest.candidates;
-    const std::vector<std::uint32_t> uniform =
-        poisson_disk_cover(scan.points, interest.points, config.cover.radius_factor * delta);
-
-    const std::size_t n_interest = interest.points.size();
-    const std::size_t n = n_interest + uniform.size();
+    out.counts.interest_candidates = sites.interest_candidates;
+    const std::size_t n_interest = sites.interest.size();
+    const std::size_t n = n_interest + sites.uniform.size();
     std::vector<Feature> all(n);
     // One radius query per feature serves the patch (patch_radius_factor·δ), the normal (its δ/2
     // prefix), frame and support (the δ prefix); each slot is written by exactly one task.
     const auto reach = static_cast<float>(config.descriptor.patch_radius_factor * delta);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 32),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                          std::vector<Neighbor> hits;
-                          for (std::size_t k = range.begin(); k != range.end(); ++k) {
-                              const std::uint32_t i =
-                                  k < n_interest ? interest.points[k] : uniform[k - n_interest];
-                              tree.radius_search(scan.points[i], reach, hits);
-                              if (config.cover.min_support > 0 &&
-                                  support_within(hits, delta) < config.cover.min_support) {
-                                  // dropped below: not worth its normal, frame and descriptor
-                                  all[k].point_index = i;
-                                  all[k].support = support_within(hits, delta);
-                              } else {
-                                  all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
-                              }
-                              all[k].kind =
-                                  k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;
-                              all[k].scan = scan_index;
-                          }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 32),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+            std::vector<Neighbor> hits;
+            for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                const std::uint32_t i =
+                    k < n_interest ? sites.interest[k] : sites.uniform[k - n_interest];
+                sites.tree.radius_search(scan.points[i], reach, hits);
+                if (config.cover.min_support > 0 &&
+                    support_within(hits, delta) < config.cover.min_support) {
+                    // dropped below: not worth its normal, frame and descriptor
+                    all[k].point_index = i;
+                    all[k].support = support_within(hits, delta);
+                } else {
+                    all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
+                }
+                all[k].kind = k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;
+                all[k].scan = scan_index;
+            }
+        });
 
     out.features.reserve(n);
     for (Feature& f : all) {
@@ -99,6 +106,12 @@ ScanFeatures extract_scan_features(const Scan& scan,
         out.features.push_back(std::move(f));
     }
     return out;
+}
+
+ScanFeatures extract_scan_features(const Scan& scan,
+                                   std::uint32_t scan_index,
+                                   const FeatureConfig& config) {
+    return describe_feature_sites(scan, find_feature_sites(scan, config), scan_index, config);
 }
 
 DatasetFeatures extract_features(const Dataset& data, const FeatureConfig& config) {

@@ -10,6 +10,7 @@
 #include "stages/descriptor.hpp"
 #include "stages/feature_points.hpp"
 #include "stages/interest_points.hpp"
+#include "stages/knn.hpp"
 #include "stages/range_image.hpp"
 #include "stages/types.hpp"
 
@@ -63,6 +64,27 @@ struct DatasetFeatures {
     /// Totals over all scans.
     FeatureCounts total() const;
 };
+
+/// Where the features of one scan sit, before any is described: the scan's search tree, its
+/// interest points (ascending point index) and the cover's points (in the order chosen). They
+/// do not depend on cover.min_support, so a caller can find them while it works out the
+/// support a feature needs (compress --alphabet does, next to the scan's direct coding).
+struct FeatureSites {
+    KdTree tree;
+    std::vector<std::uint32_t> interest;
+    std::vector<std::uint32_t> uniform;
+    std::size_t interest_candidates = 0;
+};
+
+/// The first half of extract_scan_features: the tree, the interest points and the cover.
+FeatureSites find_feature_sites(const Scan& scan, const FeatureConfig& config);
+
+/// The second half: the features at `sites` (found on `scan` with the same config but for
+/// cover.min_support), those below cover.min_support dropped before their descriptor.
+ScanFeatures describe_feature_sites(const Scan& scan,
+                                    const FeatureSites& sites,
+                                    std::uint32_t scan_index,
+                                    const FeatureConfig& config);
 
 /// Extracts the features of one scan (Feature::scan = scan_index). α_h and α_v must be > 0
 /// when interest points are enabled (std::invalid_argument otherwise). Parallel inside and

@@ -7,7 +7,10 @@
 //   EncodeAlphabet/S  compress with a known alphabet (features, placing the words, residual)
 //   EncodeAlphabetLearner/S  the same through the learner (codec.known_alphabet = learner)
 // S: 0 = the simulated corridor_person preset, 1/2/3 = room_scan1, KITTI 000000, 3DTK scan000
-// from ../shared/data/real (skipped when absent). Run and compare the medians:
+// from ../shared/data/real (skipped when absent); 4/5 = the KITTI and 3DTK folders (6 and 3
+// scans: a data set, scans coded in parallel) with the alphabet learned on their first scan
+// (scenes 2 and 3), as a user encodes a set with an alphabet learned once. Run and compare the
+// medians:
 //   build/tests/codec_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -17,6 +20,7 @@
 #include <string>
 
 #include "io/dataset_reader.hpp"
+#include "io/model_file.hpp"
 #include "io/r3d_file.hpp"
 #include "pipeline/compress.hpp"
 #include "pipeline/config.hpp"
@@ -50,11 +54,14 @@ Scene& scene(std::int64_t index) {
         const char* name;
         const char* file;
         const char* config;
+        std::int64_t alphabet_of = -1;  // the scene whose alphabet this one is encoded with
     };
     static const Real reals[] = {
         {"room_scan1", "pcl_room_scans/room_scan1.pcd", "real_pcl_room.yaml"},
         {"kitti_000000", "kitti_hdl64_patchwork/000000.bin", "real_kitti.yaml"},
         {"3dtk_scan000", "3dtk_example_scans/scan000.3d", "real_3dtk.yaml"},
+        {"kitti_6_scans", "kitti_hdl64_patchwork", "real_kitti.yaml", 2},
+        {"3dtk_3_scans", "3dtk_example_scans", "real_3dtk.yaml", 3},
     };
     if (index == 0) {
         s.name = "corridor_person";
@@ -73,6 +80,10 @@ Scene& scene(std::int64_t index) {
     request.input_path = s.path;
     request.show_progress = false;
     s.r3d = compress_dataset(s.data, s.config, request).compact.bytes;
+    if (index > 0 && reals[index - 1].alphabet_of >= 0) {
+        s.alphabet_model = scene(reals[index - 1].alphabet_of).alphabet_model;
+        return s;
+    }
     // The alphabet: a short learning run on the scene itself. Under the bytes criterion no word
     // pays on these scenes and the alphabet would be empty, which measures no matching at all;
     // the likelihood criterion (the paper's) learns a few words, which is what encoding with a
@@ -134,14 +145,15 @@ void encode_alphabet(benchmark::State& state, codec::KnownAlphabet how) {
     request.show_progress = false;
     PipelineConfig config = s.config;
     config.codec.known_alphabet = how;
-    std::size_t words = 0, instances = 0, bytes = 0;
+    std::size_t instances = 0, bytes = 0;
     for (auto _ : state) {
         const auto out = compress_dataset(s.data, config, request);
         benchmark::DoNotOptimize(out.compact.bytes.data());
-        words = out.compact.file.alphabet.words;
         instances = out.instances;
         bytes = out.compact.bytes.size();
     }
+    // The file stores no alphabet when no instance pays: the words are the model file's.
+    const std::size_t words = io::read_model_file(s.alphabet_model).alphabet.words.size();
     set_rate(state, s,
              "alphabet of " + std::to_string(words) + " words, " + std::to_string(instances) +
                  " instances, " + std::to_string(bytes) + " bytes");
@@ -155,10 +167,10 @@ void EncodeAlphabetLearner(benchmark::State& state) {
     encode_alphabet(state, codec::KnownAlphabet::kLearner);
 }
 
-BENCHMARK(Decode)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(EncodeDirect)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(EncodeAlphabet)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(EncodeAlphabetLearner)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Decode)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(EncodeDirect)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(EncodeAlphabet)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(EncodeAlphabetLearner)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace recur3d::pipeline

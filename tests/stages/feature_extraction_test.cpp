@@ -179,6 +179,19 @@ TEST(FeatureExtraction, MinSupportDropsTheSameFeaturesAsFilteringAfterwards) {
         EXPECT_TRUE(x.T_world_feature.matrix() == y.T_world_feature.matrix()) << k;
         EXPECT_EQ(x.descriptor, y.descriptor) << k;
     }
+    // The sites do not depend on the support asked for: found without a gate and described
+    // with it, the same features (compress --alphabet finds them before it knows the gate).
+    const ScanFeatures c = describe_feature_sites(scan, find_feature_sites(scan, all), 0, gated);
+    EXPECT_EQ(c.counts.rejected_support, b.counts.rejected_support);
+    EXPECT_EQ(c.counts.interest_candidates, b.counts.interest_candidates);
+    ASSERT_EQ(c.features.size(), b.features.size());
+    for (std::size_t k = 0; k < c.features.size(); ++k) {
+        ASSERT_EQ(c.features[k].point_index, b.features[k].point_index) << k;
+        EXPECT_TRUE(c.features[k].T_world_feature.matrix() ==
+                    b.features[k].T_world_feature.matrix())
+            << k;
+        EXPECT_EQ(c.features[k].descriptor, b.features[k].descriptor) << k;
+    }
 }
 
 // Recurrence over interest points: copy 2 is copy 1 turned 1 rad about the sensor, i.e. 114.59
