@@ -33,6 +33,12 @@ std::size_t section_bytes(const CompactResult& r, const std::string& tag) {
     return 0;
 }
 
+// Bits a point of a file's directly coded points (its RESI section over the n points).
+double residual_bits_per_point(const CompactResult& r, std::size_t n) {
+    return n > 0 ? 8.0 * static_cast<double>(section_bytes(r, "RESI")) / static_cast<double>(n)
+                 : 0.0;
+}
+
 void log_scans(const CompressOutcome& out) {
     for (const auto& s : out.compact.scans)
         spdlog::info(
@@ -226,10 +232,7 @@ void encode_placing(const Dataset& data,
     if (!config.codec.cross_scan) {
         CompactResult d = direct.finish();
         out.direct_bytes = d.bytes.size();
-        const std::size_t n = data.total_points();
-        out.bits_per_point_direct =
-            n > 0 ? 8.0 * static_cast<double>(section_bytes(d, "RESI")) / static_cast<double>(n)
-                  : 0.0;
+        out.bits_per_point_direct = residual_bits_per_point(d, data.total_points());
         // The least rate found: when the instances kept do not pay for the alphabet stored
         // with them (or none was kept), the file is the direct one and holds no alphabet. A
         // linked alphabet is paid once for all the files that link it: each scan's own choice
@@ -361,10 +364,7 @@ CompressOutcome compress_streaming(const io::ScanSource& source,
 void complete_direct_outcome(CompressOutcome& out) {
     out.direct_bytes = out.compact.bytes.size();
     count_inliers(out);
-    out.bits_per_point_direct =
-        out.points > 0 ? 8.0 * static_cast<double>(section_bytes(out.compact, "RESI")) /
-                             static_cast<double>(out.points)
-                       : 0.0;
+    out.bits_per_point_direct = residual_bits_per_point(out.compact, out.points);
     log_scans(out);
 }
 
@@ -409,9 +409,7 @@ CompressOutcome compress_dataset(const Dataset& data,
     out.codec_s = seconds_since(t0);
     out.direct_bytes = direct.bytes.size();
     const std::size_t n = data.total_points();
-    out.bits_per_point_direct =
-        n > 0 ? 8.0 * static_cast<double>(section_bytes(direct, "RESI")) / static_cast<double>(n)
-              : 0.0;
+    out.bits_per_point_direct = residual_bits_per_point(direct, n);
     const bool use_words =
         !request.alphabet_path.empty() || config.codec.words == codec::WordMode::kLearn;
     if (!use_words) {
