@@ -35,6 +35,30 @@ TEST(FeaturePoints, PoissonCoverBruteForce) {
     }
 }
 
+// The greedy cover itself, by brute force: in index order, a point is chosen if nothing chosen
+// so far (the given points first, a repeated one too) lies within ρ; the grid's answer must be
+// this sequence exactly.
+TEST(FeaturePoints, PoissonCoverIsTheGreedySequence) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0F, 1.0F);
+    PointCloud pts;
+    for (int i = 0; i < 3000; ++i) pts.emplace_back(u(rng), 0.5F * u(rng), 0.05F * u(rng));
+    for (int i = 0; i < 200; ++i) pts.push_back(pts[static_cast<std::size_t>(7 * i)]);  // repeats
+    const std::vector<std::uint32_t> pre = {3, 3, 250, 2999};
+    const double rho = 0.04;
+    std::vector<std::uint32_t> all(pre), expected;
+    for (std::uint32_t i = 0; i < pts.size(); ++i) {
+        bool covered = false;
+        for (const std::uint32_t j : all)
+            covered = covered || (pts[j] - pts[i]).cast<double>().squaredNorm() <= rho * rho;
+        if (covered) continue;
+        all.push_back(i);
+        expected.push_back(i);
+    }
+    ASSERT_GT(expected.size(), 100U);
+    EXPECT_EQ(poisson_disk_cover(pts, pre, rho), expected);
+}
+
 TEST(FeaturePoints, EmptyAndSingle) {
     EXPECT_TRUE(poisson_disk_cover({}, {}, 0.05).empty());
     const PointCloud one = {{1.0F, 2.0F, 3.0F}};
