@@ -300,8 +300,10 @@ void write_model_file(const std::string& path, const ModelFile& m) {
     f.commit();
 }
 
-ModelFile read_model_file(const std::string& path) {
-    const H5File f = H5File::open_read(path);
+namespace {
+
+// The root attributes, /alphabet and ε: the part of a model file read_model_alphabet reads.
+ModelFile read_model_head(const H5File& f, const std::string& path) {
     check_format(f, kModelFormat, kModelFormatVersion);
     ModelFile m;
     m.command = f.read_attr_string("/", "command");
@@ -319,6 +321,18 @@ ModelFile read_model_file(const std::string& path) {
     if (!(m.epsilon_m > 0.0 && std::isfinite(m.epsilon_m)))
         throw std::runtime_error(path + ": model: epsilon_m must be a finite length > 0, found " +
                                  std::to_string(m.epsilon_m));
+    return m;
+}
+
+}  // namespace
+
+ModelFile read_model_alphabet(const std::string& path) {
+    return read_model_head(H5File::open_read(path), path);
+}
+
+ModelFile read_model_file(const std::string& path) {
+    const H5File f = H5File::open_read(path);
+    ModelFile m = read_model_head(f, path);
     const auto word = f.read_1d<std::uint32_t>("model/word");
     const auto feature = f.read_1d<std::uint32_t>("model/feature");
     const auto poses = f.read_2d<double>("model/T_world_word", word.size(), 16);

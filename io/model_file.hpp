@@ -49,6 +49,12 @@ ModelFile read_model_file(const std::string& path);
 /// Reads only /alphabet (of a model file), for encoding other data with a known alphabet.
 Alphabet read_alphabet(const std::string& path);
 
+/// Reads what encoding other data with a model file's alphabet needs: the format check, the
+/// root attributes (the run's config among them), /alphabet and the model's ε. The instances,
+/// the history, the metrics and the timings stay empty: a model's instances can be millions of
+/// poses, read for nothing when only its words are used.
+ModelFile read_model_alphabet(const std::string& path);
+
 /// Format name and version of learning checkpoints.
 inline constexpr const char* kCheckpointFormat = "recur3d.checkpoint";
 inline constexpr int kCheckpointFormatVersion = 1;

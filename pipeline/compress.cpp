@@ -108,7 +108,7 @@ void encode_placing(const Dataset& data,
                     const CompressRequest& request,
                     const CompactInput& in,
                     CompressOutcome& out) {
-    const io::ModelFile source = io::read_model_file(request.alphabet_path);
+    const io::ModelFile source = io::read_model_alphabet(request.alphabet_path);
     FeatureConfig features = model_config(source, request.alphabet_path).features;
     features.cover.radius_factor = config.codec.place_cover_factor;
     spdlog::info("compress: placing the {} words of {} (delta {} m) on {} scans",

@@ -104,7 +104,7 @@ void write_views(const Experiment& e,
 PipelineConfig effective_config(const Experiment& e, std::unique_ptr<Alphabet>& alphabet) {
     PipelineConfig config = e.config;
     if (e.alphabet_model.empty()) return config;
-    const io::ModelFile source = io::read_model_file(e.alphabet_model);
+    const io::ModelFile source = io::read_model_alphabet(e.alphabet_model);
     config.features = model_config(source, e.alphabet_model).features;
     alphabet = std::make_unique<Alphabet>(source.alphabet);
     spdlog::info("alphabet {}: {} words, delta {} m", e.alphabet_model, alphabet->words.size(),

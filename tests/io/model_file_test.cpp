@@ -111,6 +111,17 @@ TEST(ModelFile, RoundTripKeepsEveryField) {
     const Alphabet alone = read_alphabet(path);
     EXPECT_EQ(alone.words.size(), 3u);
     EXPECT_EQ(alone.words[2].points, a.alphabet.words[2].points);
+    // What encoding with the alphabet reads: the same head, the instances and history unread.
+    const ModelFile head = read_model_alphabet(path);
+    EXPECT_EQ(head.config_yaml, a.config_yaml);
+    EXPECT_EQ(head.epsilon_m, 0.01);
+    EXPECT_EQ(head.command, "learn");
+    ASSERT_EQ(head.alphabet.words.size(), 3u);
+    EXPECT_EQ(head.alphabet.words[1].points, a.alphabet.words[1].points);
+    EXPECT_EQ(head.alphabet.words[1].descriptor, a.alphabet.words[1].descriptor);
+    EXPECT_TRUE(head.model.instances.empty());
+    EXPECT_TRUE(head.history.empty());
+    EXPECT_FALSE(head.has_metrics);
 }
 
 TEST(ModelFile, RefusesAnotherFormatNamingTheFile) {
@@ -146,6 +157,7 @@ TEST(ModelFile, RefusesAnInstanceOfAMissingWord) {
 
 TEST(ModelFile, MissingFileIsAClearError) {
     EXPECT_THROW(read_model_file(temp_path("does_not_exist.h5").string()), std::runtime_error);
+    EXPECT_THROW(read_model_alphabet(temp_path("does_not_exist.h5").string()), std::runtime_error);
 }
 
 TEST(ModelFile, DatasetHashSeesPointsAndPoses) {
