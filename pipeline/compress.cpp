@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -114,7 +115,10 @@ void encode_placing(const Dataset& data,
     spdlog::info("compress: placing the {} words of {} (delta {} m) on {} scans",
                  source.alphabet.words.size(), request.alphabet_path, source.alphabet.delta_m,
                  data.scans.size());
-    warn_about_settings(data, config);
+    // The settings check (α estimated on a sample of scans) only logs: it runs beside the
+    // scans' work instead of before it.
+    tbb::task_group check;
+    check.run([&] { warn_about_settings(data, config); });
     const std::size_t n_scans = data.scans.size();
     std::vector<std::size_t> offset(n_scans + 1, 0);
     for (std::size_t s = 0; s < n_scans; ++s)
@@ -203,6 +207,7 @@ void encode_placing(const Dataset& data,
         const std::lock_guard lock(progress_mutex);
         progress.update(++done);
     });
+    check.wait();
     progress.finish();
     out.learn_s = seconds_since(t0);  // the whole per-scan work: coding, features, placing
 
