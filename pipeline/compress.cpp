@@ -98,6 +98,31 @@ std::vector<double> steps_near(const std::vector<double>& steps, double chosen) 
             steps.begin() + std::min<std::ptrdiff_t>(i + 2, std::ssize(steps))};
 }
 
+// The scan coded with its instances, if that is smaller than its direct coding `direct`
+// (instances and residual against the direct residual: the holes instances leave in the
+// residual's grid can cost more than they save); nullopt otherwise. Rate control tries the
+// angular steps next to the direct coding's choice, all of them only if those miss the target.
+std::optional<CodedScan> code_if_smaller(const Scan& scan,
+                                         std::span<const double> sigmas,
+                                         double sigma_alpha,
+                                         double lambda,
+                                         const CodecConfig& codec,
+                                         const codec::DecodedAlphabet& alphabet,
+                                         std::span<const Instance> instances,
+                                         const CodedScan& direct) {
+    CodecConfig near = codec;
+    near.residual.angle_factors =
+        steps_near(codec.residual.angle_factors, direct.report.residual.angle_factor);
+    CodedScan coded =
+        code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances);
+    if (!coded.report.residual.target_met &&
+        near.residual.angle_factors != codec.residual.angle_factors)
+        coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances);
+    if (coded.instances.bytes.size() + coded.residual.bytes() >= direct.residual.bytes())
+        return std::nullopt;
+    return coded;
+}
+
 // compress --alphabet with codec.known_alphabet = place, scan by scan and scans in parallel:
 // the scan coded directly first (the file of a scan that keeps no instance, and the price of
 // its points), features on a coarser cover cut as the alphabet's words were (none below the
@@ -131,7 +156,6 @@ void encode_placing(const Dataset& data,
         CodedScan coded;  // with its instances, when it has some and they can be coded here
         std::vector<Instance> instances;
         std::size_t candidates = 0, fitting = 0, dropped = 0;
-        double direct_s = 0.0, features_s = 0.0, place_s = 0.0, code_s = 0.0;
     };
     std::vector<Work> work(n_scans);
     std::mutex progress_mutex;  // Progress is not thread-safe
@@ -156,7 +180,7 @@ void encode_placing(const Dataset& data,
                     code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec);
             },
             [&] { sites.emplace(find_feature_sites(scan, features)); });
-        w.direct_s = lap();
+        const double direct_s = lap();
         PlacementConfig place;
         place.coverage_sigmas = config.codec.coverage_sigmas;
         place.min_fit = config.codec.place_min_fit;
@@ -171,39 +195,27 @@ void encode_placing(const Dataset& data,
         const std::vector<Feature> f =
             describe_feature_sites(scan, *sites, static_cast<std::uint32_t>(s), fc).features;
         sites.reset();
-        w.features_s = lap();
+        const double features_s = lap();
         Placement p = place_words(scan, sigmas, f, source.alphabet, config.model, place);
-        w.place_s = lap();
+        const double place_s = lap();
         w.candidates = p.candidates;
         w.fitting = p.fitting;
         w.instances = std::move(p.instances);
         if (!w.instances.empty() && !config.codec.cross_scan) {
-            // The residual is the direct one less what the instances explain: rate control
-            // tries the angular steps next to the direct coding's choice, all of them only if
-            // those miss the target.
-            CodecConfig near = config.codec;
-            near.residual.angle_factors = steps_near(config.codec.residual.angle_factors,
-                                                     w.direct.report.residual.angle_factor);
-            w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, near,
-                                      &encoder.alphabet(), w.instances);
-            if (!w.coded.report.residual.target_met &&
-                near.residual.angle_factors != config.codec.residual.angle_factors)
-                w.coded = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
-                                          &encoder.alphabet(), w.instances);
-            // The least rate found: instances that do not make the scan smaller are dropped
-            // (the holes they leave in the residual's grid can cost more than they save).
-            if (w.coded.instances.bytes.size() + w.coded.residual.bytes() >=
-                w.direct.residual.bytes()) {
+            std::optional<CodedScan> coded =
+                code_if_smaller(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
+                                encoder.alphabet(), w.instances, w.direct);
+            if (coded) {
+                w.coded = std::move(*coded);
+            } else {  // the least rate found: the scan keeps its direct coding
                 w.dropped = w.instances.size();
                 w.instances.clear();
-                w.coded = CodedScan{};
             }
         }
-        w.code_s = lap();
         spdlog::debug(
             "scan {}: coded directly and features' sites {:.3f} s, features {:.3f} s, placing "
             "{:.3f} s, coded with instances {:.3f} s",
-            scan.name, w.direct_s, w.features_s, w.place_s, w.code_s);
+            scan.name, direct_s, features_s, place_s, lap());
         const std::lock_guard lock(progress_mutex);
         progress.update(++done);
     });
@@ -221,15 +233,14 @@ void encode_placing(const Dataset& data,
         dropped += w.dropped;
         dropped_scans += w.dropped > 0;
         instances += w.instances.size();
-        if (!config.codec.cross_scan) direct.add_coded_scan(w.direct);
-        if (w.instances.empty() && !config.codec.cross_scan)
-            encoder.add_coded_scan(std::move(w.direct));
-        else if (!config.codec.cross_scan)
-            encoder.add_coded_scan(std::move(w.coded));
-        else
+        if (config.codec.cross_scan) {
             encoder.add_scan(data.scans[s],
                              in.sigmas.subspan(offset[s], data.scans[s].points.size()),
                              in.sigma_alpha[s], in.lambda, w.instances);
+        } else {
+            direct.add_coded_scan(w.direct);
+            encoder.add_coded_scan(w.instances.empty() ? std::move(w.direct) : std::move(w.coded));
+        }
         w = Work{};
     }
     out.compact = encoder.finish();

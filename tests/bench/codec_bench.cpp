@@ -153,7 +153,7 @@ void encode_alphabet(benchmark::State& state, codec::KnownAlphabet how) {
         bytes = out.compact.bytes.size();
     }
     // The file stores no alphabet when no instance pays: the words are the model file's.
-    const std::size_t words = io::read_model_file(s.alphabet_model).alphabet.words.size();
+    const std::size_t words = io::read_alphabet(s.alphabet_model).words.size();
     set_rate(state, s,
              "alphabet of " + std::to_string(words) + " words, " + std::to_string(instances) +
                  " instances, " + std::to_string(bytes) + " bytes");
