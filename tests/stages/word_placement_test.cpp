@@ -213,9 +213,11 @@ TEST(WordPlacement, BucketsVisitEveryPointWithinReach) {
             scan.points[pick(rng)] + Eigen::Vector3d(off(rng), off(rng), off(rng)).cast<float>();
         std::vector<std::uint8_t> seen(scan.points.size(), 0);
         buckets.for_each_near(q, 2.0, [&](std::uint32_t i) { seen[i] = 1; });
-        for (std::size_t i = 0; i < scan.points.size(); ++i)
-            if ((scan.points[i].cast<double>() - q.cast<double>()).norm() <= 2.0 * sigma[i])
+        for (std::size_t i = 0; i < scan.points.size(); ++i) {
+            if ((scan.points[i].cast<double>() - q.cast<double>()).norm() <= 2.0 * sigma[i]) {
                 EXPECT_TRUE(seen[i]) << "query " << t << " point " << i;
+            }
+        }
     }
 }
 
