@@ -118,8 +118,16 @@ std::optional<CodedScan> code_if_smaller(const Scan& scan,
     if (!coded.report.residual.target_met &&
         near.residual.angle_factors != codec.residual.angle_factors)
         coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances);
-    if (coded.instances.bytes.size() + coded.residual.bytes() >= direct.residual.bytes())
-        return std::nullopt;
+    const std::size_t with = coded.instances.bytes.size() + coded.residual.bytes();
+    spdlog::debug(
+        "scan {}: {} instances {} B + residual {} B ({} points, steps {}·α, {}·tan(α/2)) "
+        "against direct {} B ({} points, steps {}·α, {}·tan(α/2))",
+        scan.name, instances.size(), coded.instances.bytes.size(), coded.residual.bytes(),
+        coded.report.residual.coded_points, coded.report.residual.angle_factor,
+        coded.report.residual.range_factor, direct.residual.bytes(),
+        direct.report.residual.coded_points, direct.report.residual.angle_factor,
+        direct.report.residual.range_factor);
+    if (with >= direct.residual.bytes()) return std::nullopt;
     return coded;
 }
 
