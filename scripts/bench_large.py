@@ -123,8 +123,8 @@ def main():
                     "rate % | inliers σ % | outliers σ % | outliers 2σ % |\n"
                     "|---|---|---|---|---|---|---|---|---|---|---|\n")
             for r in rows:
-                f.write(f"| {r['case']} | {r['threads']} | {r['points']:,} | {r['wall_s_median']:.1f} | "
-                        f"{', '.join(f'{x:.1f}' for x in r['wall_s_runs'])} | "
+                f.write(f"| {r['case']} | {r['threads']} | {r['points']:,} | {r['wall_s_median']:.2f} | "
+                        f"{', '.join(f'{x:.2f}' for x in r['wall_s_runs'])} | "
                         f"{r['peak_rss_mib_median']:.0f} | {r['bytes']:,} | {r['rate_pct']:.2f} | "
                         f"{r['inliers_sigma_pct']:.2f} | {r['outliers_sigma_pct']:.2f} | "
                         f"{r['outliers_2sigma_pct']:.2f} |\n")
