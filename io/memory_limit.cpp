@@ -8,9 +8,23 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RECUR3D_OWN_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define RECUR3D_OWN_MALLOC 0
+#endif
+#endif
+#if !defined(RECUR3D_OWN_MALLOC) && defined(__GLIBC__)
+#define RECUR3D_OWN_MALLOC 1
+#include <malloc.h>
+#endif
 
 namespace recur3d::io {
 namespace {
@@ -119,6 +133,19 @@ std::optional<std::uint64_t> parse_byte_size(std::string_view text) {
     // 2^64 is exactly representable; anything at or above it does not fit.
     if (!(bytes < 18446744073709551616.0)) return std::nullopt;
     return static_cast<std::uint64_t>(bytes);
+}
+
+void tune_allocator() {
+#if RECUR3D_OWN_MALLOC
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr) return;
+    if (std::getenv("MALLOC_MMAP_THRESHOLD_") != nullptr ||
+        std::getenv("MALLOC_TRIM_THRESHOLD_") != nullptr)
+        return;
+    // Setting either fixes both (glibc stops adapting them): both are set.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);   // buffers above 32 MiB still come from mmap
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);  // up to 128 MiB free at the heap's top stays
+#endif
 }
 
 }  // namespace recur3d::io

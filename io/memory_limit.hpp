@@ -52,4 +52,11 @@ std::optional<std::uint64_t> parse_byte_size(std::string_view text);
 /// "1.5 GiB", "512 MiB", "42 bytes": bytes for messages.
 std::string format_bytes(std::uint64_t bytes);
 
+/// Fixes glibc malloc's mmap and trim thresholds (32 MiB, 128 MiB) instead of its adaptive
+/// ones, which with several threads hand the coder's per-scan buffers back to the kernel at
+/// every free (page faults: corridor_31 at 2 threads 0.80 -> 0.68 s, docs/performance.md).
+/// Call once at start, before threads. Does nothing under the sanitizers, without glibc, or
+/// when the user set GLIBC_TUNABLES' glibc.malloc.* or MALLOC_MMAP/TRIM_THRESHOLD_.
+void tune_allocator();
+
 }  // namespace recur3d::io

@@ -8,7 +8,6 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <new>
 #include <string>
@@ -75,35 +74,10 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 #endif
 #endif
 
-#if defined(__GLIBC__) && !defined(RECUR3D_SANITIZED)
-#include <malloc.h>
-#endif
-
-namespace {
-
-// glibc's malloc adapts its mmap threshold to the largest buffer freed and trims the heap's top
-// above twice that; the coder allocates and frees buffers of a few MB for every scan on every
-// thread, and with two threads the adaptive thresholds kept handing them back to the kernel:
-// corridor_31 spent 0.16 s in the kernel (page faults) of a 0.82 s run, against 0.05 s with one
-// thread. Fixed thresholds keep such buffers in the heap: 0.82 -> 0.69 s, the same file and
-// peak RSS (docs/performance.md). A user's own GLIBC_TUNABLES or MALLOC_* setting wins.
-void tune_allocator() {
-#if defined(__GLIBC__) && !defined(RECUR3D_SANITIZED)
-    const char* tunables = std::getenv("GLIBC_TUNABLES");
-    if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr) return;
-    if (std::getenv("MALLOC_MMAP_THRESHOLD_") != nullptr ||
-        std::getenv("MALLOC_TRIM_THRESHOLD_") != nullptr)
-        return;
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);   // buffers above 32 MiB still come from mmap
-    mallopt(M_TRIM_THRESHOLD, 128 << 20);  // up to 128 MiB free at the heap's top stays
-#endif
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
     using namespace recur3d::pipeline;
-    tune_allocator();
+    // Before any thread: the coder's buffers stay in the heap (io/memory_limit.hpp).
+    recur3d::io::tune_allocator();
     // MPI only when mpirun or srun started this process; otherwise a job of one (pipeline/mpi).
     const mpi::Session mpi_session(argc, argv);
     const mpi::Communicator& comm = mpi::world();

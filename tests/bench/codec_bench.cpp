@@ -20,6 +20,7 @@
 #include <string>
 
 #include "io/dataset_reader.hpp"
+#include "io/memory_limit.hpp"
 #include "io/model_file.hpp"
 #include "io/r3d_file.hpp"
 #include "pipeline/compress.hpp"
@@ -175,4 +176,12 @@ BENCHMARK(EncodeAlphabetLearner)->DenseRange(0, 5)->Unit(benchmark::kMillisecond
 }  // namespace
 }  // namespace recur3d::pipeline
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN with the allocator set up as recur3d's main does.
+int main(int argc, char** argv) {
+    recur3d::io::tune_allocator();
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
