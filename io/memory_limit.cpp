@@ -14,15 +14,7 @@
 #include <limits>
 #include <sstream>
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define RECUR3D_OWN_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define RECUR3D_OWN_MALLOC 0
-#endif
-#endif
-#if !defined(RECUR3D_OWN_MALLOC) && defined(__GLIBC__)
-#define RECUR3D_OWN_MALLOC 1
+#if defined(__GLIBC__) && !defined(RECUR3D_SANITIZED)
 #include <malloc.h>
 #endif
 
@@ -136,7 +128,7 @@ std::optional<std::uint64_t> parse_byte_size(std::string_view text) {
 }
 
 void tune_allocator() {
-#if RECUR3D_OWN_MALLOC
+#if defined(__GLIBC__) && !defined(RECUR3D_SANITIZED)
     const char* tunables = std::getenv("GLIBC_TUNABLES");
     if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr) return;
     if (std::getenv("MALLOC_MMAP_THRESHOLD_") != nullptr ||

@@ -16,6 +16,16 @@
 #include <string>
 #include <string_view>
 
+// Defined when ASan or TSan replace malloc and new (GCC's and clang's spellings): the program
+// then leaves the allocator to them (tune_allocator, pipeline/main.cpp's operator new).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RECUR3D_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define RECUR3D_SANITIZED 1
+#endif
+#endif
+
 namespace recur3d::io {
 
 /// An input that declares, or is estimated to need, more memory than --max-memory allows.

@@ -39,14 +39,7 @@ std::string command_line(int argc, char** argv) {
 
 }  // namespace
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define RECUR3D_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define RECUR3D_SANITIZED 1
-#endif
-#endif
-#ifndef RECUR3D_SANITIZED
+#ifndef RECUR3D_SANITIZED  // io/memory_limit.hpp
 // Replaces the global operator new of this program only to remember the size of a failed
 // allocation (the sanitizers bring their own and are left alone). Same semantics otherwise:
 // the new-handler loop, then std::bad_alloc. Every other form of new forwards to this one.
