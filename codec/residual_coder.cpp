@@ -13,6 +13,7 @@
 #include <string>
 
 #include "codec/det_math.hpp"
+#include "stages/radix_sort.hpp"
 
 namespace recur3d::codec {
 namespace {
@@ -59,37 +60,6 @@ Cell polar_cell(const Polar& p, const SphericalGrid& g, std::int32_t columns, st
                        rows - 1);
     c.k = round_half_away(p.log_range / g.log_range_step);
     return c;
-}
-
-// Indices 0..keys.size()−1 ordered by key, ties by index: a stable LSD radix sort over the
-// bits in which the keys differ from the smallest (11 bits a pass), the same order as sorting
-// (key, index) pairs.
-std::vector<std::uint32_t> order_by_key(std::span<const std::uint64_t> keys) {
-    const std::size_t n = keys.size();
-    std::vector<std::uint32_t> order(n), next(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-    if (n < 2) return order;
-    const auto [lo, hi] = std::minmax_element(keys.begin(), keys.end());
-    const std::uint64_t base = *lo, span = *hi - *lo;
-    constexpr int kDigit = 11;
-    constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
-    std::vector<std::uint32_t> count(kBuckets);
-    for (int shift = 0; shift < 64 && (span >> shift) != 0; shift += kDigit) {
-        std::fill(count.begin(), count.end(), 0U);
-        for (std::size_t i = 0; i < n; ++i) ++count[((keys[i] - base) >> shift) & (kBuckets - 1)];
-        std::uint32_t sum = 0;
-        for (auto& c : count) {
-            const std::uint32_t here = c;
-            c = sum;
-            sum += here;
-        }
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t j = order[i];
-            next[count[((keys[j] - base) >> shift) & (kBuckets - 1)]++] = j;
-        }
-        order.swap(next);
-    }
-    return order;
 }
 
 // Cells of polar points, unique and sorted, and each point's cell: quantize_scan without the

@@ -17,7 +17,7 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr std::size_t kMaxRangeSamples = 20000;
 // The α check: this many scans, this many points each (see settings_warnings).
 constexpr std::size_t kAlphaCheckScans = 8;
-constexpr std::size_t kAlphaCheckSamples = 2000;
+constexpr std::size_t kAlphaCheckSamples = 500;
 // δ below this many point spacings warns. The shipped real-scan configs (δ = 0.1 m) sit at
 // 2.0 (KITTI) to 2.6 (PCL room) spacings and learn useful words; δ = 0.005 m on the room scan
 // (0.13 spacings) gives one instance per point.

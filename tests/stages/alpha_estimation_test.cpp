@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace recur3d {
 namespace {
@@ -84,6 +85,27 @@ TEST(AlphaEstimation, PosedSensorAndRepeatedAzimuths) {
     ASSERT_TRUE(e.valid);
     expect_within(e.alpha_h_rad, 1.2, 0.10);
     expect_within(e.alpha_v_rad, 0.97, 0.10);
+}
+
+// A dense band of a rotating scanner and a few hundred stray directions far from it (a sky of
+// noise): the strays' neighbours lie many cells away, where the direction grid falls back to
+// looking at every point, and the band's steps still decide.
+TEST(AlphaEstimation, DenseBandWithStrayDirections) {
+    std::vector<Eigen::Vector3d> dirs;
+    for (double az = 0.0; az < 90.0 - 1e-9; az += 0.2)
+        for (double el = -3.0; el <= 3.0; el += 0.25)
+            dirs.emplace_back(std::cos(el * kDeg) * std::cos(az * kDeg),
+                              std::cos(el * kDeg) * std::sin(az * kDeg), std::sin(el * kDeg));
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 400; ++i) {
+        Eigen::Vector3d d(g(rng), g(rng), std::abs(g(rng)) + 0.5);  // above the band
+        dirs.push_back(d.normalized());
+    }
+    const AlphaEstimate e = estimate_alpha(make_scan(dirs, Eigen::Isometry3d::Identity()), 2000);
+    ASSERT_TRUE(e.valid);
+    expect_within(e.alpha_h_rad, 0.2, 0.10);
+    expect_within(e.alpha_v_rad, 0.25, 0.10);
 }
 
 TEST(AlphaEstimation, SubsampledIsDeterministicAndTooFewIsInvalid) {
