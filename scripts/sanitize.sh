@@ -80,8 +80,10 @@ if [ "${RECUR3D_TSAN:-1}" != 0 ]; then
     tsan_tests=(graph_multiscan_test run_test compact_test)
     configure_and_build build-tsan -DRECUR3D_SANITIZE=thread -DTBB_DIR="$tbb_dir" -- \
         recur3d "${tsan_tests[@]}"
-    # The TSan build must run against that libtbb (CMake's build RPATH names it; checked).
-    if ! ldd build-tsan/recur3d | grep -q "$(dirname "$(dirname "$(dirname "$tbb_dir")")")"; then
+    # The TSan build must run against that libtbb (CMake's build RPATH names it; checked). grep
+    # reads all of ldd's output (not -q): under pipefail its early exit could kill ldd with
+    # SIGPIPE and fail the check although the library matched (it did once, on a loaded machine).
+    if ! ldd build-tsan/recur3d | grep "$(dirname "$(dirname "$(dirname "$tbb_dir")")")" >/dev/null; then
         echo "sanitize: build-tsan/recur3d does not load the TSan libtbb from $tbb_dir" >&2
         exit 1
     fi

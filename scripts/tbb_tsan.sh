@@ -27,7 +27,7 @@ mkdir -p "$dir/src"
 
 # The source package needs a deb-src entry; Debian's images have only binary ones. One is added
 # for the same mirror and release, signed by the same key.
-if ! apt-cache showsrc onetbb 2>/dev/null | grep -q "^Version: $version\$"; then
+if ! apt-cache showsrc onetbb 2>/dev/null | grep "^Version: $version\$" >/dev/null; then
     SUDO=""
     [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     . /etc/os-release
