@@ -76,6 +76,18 @@ std::uint64_t VoxelReconstruction::block_order(std::uint64_t voxel) const {
     return (high << (3 * b)) | ((x & low) << (2 * b)) | ((y & low) << b) | (z & low);
 }
 
+std::uint64_t VoxelReconstruction::block_voxel(std::uint64_t order) const {
+    const int b = block_bits_;
+    const int hb = kCellAxisBits - b;
+    const std::uint64_t low = (std::uint64_t{1} << b) - 1;
+    const std::uint64_t high_mask = (std::uint64_t{1} << hb) - 1;
+    const std::uint64_t high = order >> (3 * b);
+    const std::uint64_t x = ((high >> (2 * hb)) << b) | ((order >> (2 * b)) & low);
+    const std::uint64_t y = (((high >> hb) & high_mask) << b) | ((order >> b) & low);
+    const std::uint64_t z = ((high & high_mask) << b) | (order & low);
+    return (x << (2 * kCellAxisBits)) | (y << kCellAxisBits) | z;
+}
+
 VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
     std::span<const InstanceChange> changes,
     const InstanceSet& instances,
@@ -108,10 +120,7 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
                         const std::uint64_t voxel = voxel_key(pos, epsilon_);
                         delta.entries_[e++] = {
                             block_order(voxel),
-                            voxel,
-                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)),
-                            pos,
-                            word_id,
+                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)), word_id,
                             add};
                     }
                 };
@@ -139,7 +148,7 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
     const std::size_t chunk = std::max<std::size_t>(4096, n_entries / 64 + 1);
     while (cuts.back() < n_entries) {
         std::size_t c = std::min(n_entries, cuts.back() + chunk);
-        while (c < n_entries && entries[c].voxel == entries[c - 1].voxel) ++c;
+        while (c < n_entries && entries[c].order == entries[c - 1].order) ++c;
         cuts.push_back(c);
     }
     const std::size_t n_chunks = cuts.size() - 1;
@@ -152,11 +161,11 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
         auto& moved = chunk_moved[ci];
         for (std::size_t b = cuts[ci]; b < cuts[ci + 1];) {
             std::size_t e = b;
-            while (e < cuts[ci + 1] && entries[e].voxel == entries[b].voxel) ++e;
+            while (e < cuts[ci + 1] && entries[e].order == entries[b].order) ++e;
             std::size_t mid = b;
             while (mid < e && !entries[mid].add) ++mid;
             Group g{b, mid, e, kNoWord, false, 0, Point3f::Zero(), kNoWord};
-            g.slot = index_.find(entries[b].voxel);
+            g.slot = index_.find(block_voxel(entries[b].order));
             const Voxel* vox = g.slot != kNoWord ? &voxels_[g.slot] : nullptr;
             const std::vector<std::uint64_t>& old_keys = vox != nullptr ? vox->keys : no_keys;
             // The first old key that is not removed (both lists ascending).
@@ -189,8 +198,11 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
                 g.has_rep = true;
                 from_add = true;
                 g.rep_key = entries[mid].key;
-                g.rep_position = entries[mid].position;
                 g.rep_word = entries[mid].word;
+                // Placed as the first step placed it: the same position, bit for bit.
+                g.rep_position =
+                    place(instances.pose(key_feature(g.rep_key)),
+                          word_of(instances, g.rep_word, candidate).points[key_point(g.rep_key)]);
             }
             const bool old_has = !old_keys.empty();
             // A representative taken from the added points may sit elsewhere even with the old
@@ -239,7 +251,7 @@ void VoxelReconstruction::apply(const Delta& delta) {
         if (slot == kNoWord) {
             slot = static_cast<std::uint32_t>(voxels_.size());
             voxels_.emplace_back();
-            index_.insert(delta.entries_[g.begin].voxel, slot);
+            index_.insert(block_voxel(delta.entries_[g.begin].order), slot);
         }
         Voxel& v = voxels_[slot];
         std::vector<std::uint64_t> kept;

@@ -60,11 +60,13 @@ public:
 
     private:
         friend class VoxelReconstruction;
-        struct Entry {            // a word point that leaves (add = false) or joins a voxel
+        // A word point that leaves (add = false) or joins a voxel: 24 bytes. The voxel is
+        // block_voxel(order) and the point's position is placed again from its key where it
+        // is needed (one voxel's representative), instead of 24 more bytes for each of the
+        // millions of entries of a candidate that takes over most features.
+        struct Entry {
             std::uint64_t order;  // block_order(voxel): sorts voxels block by block
-            std::uint64_t voxel;
-            std::uint64_t key;  // contributor_key(feature, word point)
-            Point3f position;
+            std::uint64_t key;    // contributor_key(feature, word point)
             std::uint32_t word;
             bool add;
         };
@@ -128,6 +130,8 @@ private:
     };
 
     std::uint64_t block_order(std::uint64_t voxel) const;
+    /// The inverse of block_order.
+    std::uint64_t block_voxel(std::uint64_t order) const;
 
     double epsilon_ = 1.0;
     int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the moves
