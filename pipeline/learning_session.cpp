@@ -164,8 +164,9 @@ void LearningSession::keep(const RoundRecord& r) {
                   mdl_ ? "MDL" : "BIC", r.bic, r.log_likelihood, r.instances);
     progress_->update(r.candidates_done, detail);
     if (r.accepted_feature >= 0)
-        spdlog::debug("round {}: accepted feature {} ({}), |A| {}", r.round, r.accepted_feature,
-                      detail, r.alphabet_size);
+        spdlog::debug("round {}: accepted feature {} ({}), |A| {}, its word {} points", r.round,
+                      r.accepted_feature, detail, r.alphabet_size,
+                      learner_.alphabet().words.back().points.size());
     if (on_round_) on_round_(r, learner_);
 }
 

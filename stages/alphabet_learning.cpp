@@ -67,7 +67,8 @@ Word AlphabetLearner::make_word(std::uint32_t feature) const {
                                 std::to_string(features_.size()));
     return extract_word(cloud_, features_, feature, settings_.delta_m,
                         settings_.words.thin_to_epsilon ? grid_.epsilon_m() : 0.0,
-                        settings_.words.smooth_radius_factor * settings_.delta_m);
+                        settings_.words.smooth_radius_factor * settings_.delta_m,
+                        settings_.words.max_points);
 }
 
 void AlphabetLearner::require_still_learning() const {

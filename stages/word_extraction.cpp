@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 #include "stages/reconstruction.hpp"
 
@@ -32,6 +33,22 @@ Point3f project_to_local_plane(const DataCloud& cloud,
     return (p - n * n.dot(p - c)).cast<float>();
 }
 
+// The lowest-index point of every voxel of the given edge, in index order.
+PointCloud thinned(const PointCloud& points, double edge_m) {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+        keys[i] = {voxel_key(points[i], edge_m), static_cast<std::uint32_t>(i)};
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::uint32_t> keep;
+    for (std::size_t e = 0; e < keys.size(); ++e)
+        if (e == 0 || keys[e].first != keys[e - 1].first) keep.push_back(keys[e].second);
+    std::sort(keep.begin(), keep.end());  // back to index order
+    PointCloud out;
+    out.reserve(keep.size());
+    for (std::uint32_t i : keep) out.push_back(points[i]);
+    return out;
+}
+
 }  // namespace
 
 Word extract_word(const DataCloud& cloud,
@@ -39,7 +56,8 @@ Word extract_word(const DataCloud& cloud,
                   std::uint32_t feature,
                   double delta_m,
                   double thin_epsilon_m,
-                  double smooth_radius_m) {
+                  double smooth_radius_m,
+                  std::size_t max_points) {
     const Feature& f = features.at(feature);
     Word w;
     w.descriptor = f.descriptor;
@@ -67,19 +85,16 @@ Word extract_word(const DataCloud& cloud,
             w.points.push_back(place(T_feature_world, d));
         }
     }
-    if (thin_epsilon_m > 0.0) {
-        std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(w.points.size());
-        for (std::size_t i = 0; i < w.points.size(); ++i)
-            keys[i] = {voxel_key(w.points[i], thin_epsilon_m), static_cast<std::uint32_t>(i)};
-        std::sort(keys.begin(), keys.end());
-        std::vector<std::uint32_t> keep;
-        for (std::size_t e = 0; e < keys.size(); ++e)
-            if (e == 0 || keys[e].first != keys[e - 1].first) keep.push_back(keys[e].second);
-        std::sort(keep.begin(), keep.end());  // back to data-index order
-        PointCloud thinned;
-        thinned.reserve(keep.size());
-        for (std::uint32_t i : keep) thinned.push_back(w.points[i]);
-        w.points = std::move(thinned);
+    if (thin_epsilon_m > 0.0) w.points = thinned(w.points, thin_epsilon_m);
+    if (max_points > 0 && w.points.size() > max_points) {
+        // The smallest edge of the sequence e0·√2^k whose voxels keep at most max_points.
+        double edge = thin_epsilon_m > 0.0 ? thin_epsilon_m : delta_m / 64.0;
+        PointCloud kept;
+        do {
+            edge *= std::sqrt(2.0);
+            kept = thinned(w.points, edge);
+        } while (kept.size() > max_points);
+        w.points = std::move(kept);
     }
     return w;
 }

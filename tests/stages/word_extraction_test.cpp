@@ -56,6 +56,41 @@ TEST(WordExtraction, ThinningKeepsOnePointPerVoxel) {
         EXPECT_NE(std::find(full.points.begin(), full.points.end(), p), full.points.end());
 }
 
+// The bound on a word's points: a word within it is left as is; a larger one is thinned to the
+// voxels of the first edge of δ/64·√2^k that keeps at most max_points, checked against the voxel
+// counts of the full word at that edge and the one before, counted here with std::set.
+TEST(WordExtraction, MaxPointsThinsAtTheFirstEdgeThatFits) {
+    const Dataset d = test::planes_scene(0.005);
+    const DataCloud cloud(d);
+    const double delta = 0.1;
+    const auto T = test::upright_frame(Eigen::Vector3d(0.5, 0.5, 0.0), Eigen::Vector3d::UnitZ());
+    std::vector<Feature> features{test::make_feature(cloud, T, delta, 8)};
+    const Word full = extract_word(cloud, features, 0, delta);
+    ASSERT_GT(full.points.size(), 200u);
+    EXPECT_EQ(extract_word(cloud, features, 0, delta, 0.0, 0.0, full.points.size()).points,
+              full.points);
+    const std::size_t cap = full.points.size() / 7;
+    const Word capped = extract_word(cloud, features, 0, delta, 0.0, 0.0, cap);
+    ASSERT_LE(capped.points.size(), cap);
+    const auto voxels_at = [&](double edge) {
+        std::set<std::uint64_t> v;
+        for (const auto& p : full.points) v.insert(voxel_key(p, edge));
+        return v.size();
+    };
+    double edge = delta / 64.0 * std::sqrt(2.0);
+    while (voxels_at(edge) > cap) edge *= std::sqrt(2.0);
+    EXPECT_EQ(capped.points.size(), voxels_at(edge));
+    EXPECT_GT(voxels_at(edge / std::sqrt(2.0)), cap);
+    // A subset of the word's points in the same (data-index) order.
+    std::size_t at = 0;
+    for (const auto& p : capped.points) {
+        while (at < full.points.size() && full.points[at] != p) ++at;
+        ASSERT_LT(at, full.points.size());
+        ++at;
+    }
+    EXPECT_EQ(capped.descriptor, full.descriptor);
+}
+
 // Smoothing moves each word point onto the local plane of the data: on a noisy plane the word
 // lies closer to the true surface than the raw points; on an exact plane nothing moves.
 TEST(WordExtraction, SmoothingProjectsNoisePointsOntoTheLocalPlane) {

@@ -40,6 +40,7 @@ features:
 words:
   thin_to_epsilon: false
   smooth_radius_factor: 0.0
+  max_points: 0
 model:
   max_descriptor_distance: 0.0
 reconstruction:
