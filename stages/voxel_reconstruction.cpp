@@ -164,9 +164,14 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
             while (e < cuts[ci + 1] && entries[e].order == entries[b].order) ++e;
             std::size_t mid = b;
             while (mid < e && !entries[mid].add) ++mid;
-            Group g{b, mid, e, kNoWord, false, 0, Point3f::Zero(), kNoWord};
-            g.slot = index_.find(block_voxel(entries[b].order));
-            const Voxel* vox = g.slot != kNoWord ? &voxels_[g.slot] : nullptr;
+            const std::uint32_t slot = index_.find(block_voxel(entries[b].order));
+            struct {
+                bool has_rep = false;
+                std::uint64_t rep_key = 0;
+                Point3f rep_position = Point3f::Zero();
+                std::uint32_t rep_word = kNoWord;
+            } g;
+            const Voxel* vox = slot != kNoWord ? &voxels_[slot] : nullptr;
             const std::vector<std::uint64_t>& old_keys = vox != nullptr ? vox->keys : no_keys;
             // The first old key that is not removed (both lists ascending).
             std::size_t oi = 0;
@@ -214,30 +219,28 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
                     {{old_has ? vox->rep : Point3f::Zero(), g.rep_position, old_has, g.has_rep},
                      entries[b].order >> (3 * block_bits_)});
             chunk_dm[ci] += (g.has_rep ? 1 : 0) - (old_has ? 1 : 0);
-            groups.push_back(g);
+            groups.push_back({b, static_cast<std::uint32_t>(mid - b),
+                              static_cast<std::uint32_t>(e - mid), slot,
+                              g.has_rep ? g.rep_word : kNoWord, changed});
             b = e;
         }
     });
-    // Joined with exact reservations, each chunk freed once copied, so the peak is not twice the
-    // groups of a candidate that touches most voxels. The moves of one block are contiguous (the
-    // sort order), so the blocks are the runs of equal `block`.
-    std::size_t n_groups = 0, n_moved = 0;
-    for (std::size_t ci = 0; ci < n_chunks; ++ci) {
-        n_groups += chunk_groups[ci].size();
-        n_moved += chunk_moved[ci].size();
-    }
-    delta.groups_.reserve(n_groups);
+    // The moves joined with an exact reservation, each chunk freed once copied, so the peak is
+    // not twice the moves of a candidate that touches most voxels; the groups stay in their
+    // chunks. The moves of one block are contiguous (the sort order), so the blocks are the runs
+    // of equal `block`.
+    std::size_t n_moved = 0;
+    for (std::size_t ci = 0; ci < n_chunks; ++ci) n_moved += chunk_moved[ci].size();
     delta.moves_.reserve(n_moved);
+    delta.group_chunks_ = std::move(chunk_groups);
     std::uint64_t last_block = 0;
     for (std::size_t ci = 0; ci < n_chunks; ++ci) {
-        delta.groups_.insert(delta.groups_.end(), chunk_groups[ci].begin(), chunk_groups[ci].end());
         for (const Moved& m : chunk_moved[ci]) {
             if (!delta.moves_.empty() && m.block != last_block)
                 delta.block_starts_.push_back(delta.moves_.size());
             delta.moves_.push_back(m.move);
             last_block = m.block;
         }
-        std::vector<Group>().swap(chunk_groups[ci]);
         std::vector<Moved>().swap(chunk_moved[ci]);
         delta.size_change_ += chunk_dm[ci];
     }
@@ -246,33 +249,37 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
 }
 
 void VoxelReconstruction::apply(const Delta& delta) {
-    for (const Delta::Group& g : delta.groups_) {
-        std::uint32_t slot = g.slot;
-        if (slot == kNoWord) {
-            slot = static_cast<std::uint32_t>(voxels_.size());
-            voxels_.emplace_back();
-            index_.insert(block_voxel(delta.entries_[g.begin].order), slot);
-        }
-        Voxel& v = voxels_[slot];
-        std::vector<std::uint64_t> kept;
-        kept.reserve(v.keys.size() + (g.end - g.mid));
-        std::size_t ri = g.begin;
-        for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
-            while (ri < g.mid && delta.entries_[ri].key < k) ++ri;
-            if (ri < g.mid && delta.entries_[ri].key == k) {
-                ++ri;
-                continue;
+    std::size_t next_move = 0;  // the moves are in group order, one for each changed group
+    for (const std::vector<Delta::Group>& chunk : delta.group_chunks_)
+        for (const Delta::Group& g : chunk) {
+            std::uint32_t slot = g.slot;
+            if (slot == kNoWord) {
+                slot = static_cast<std::uint32_t>(voxels_.size());
+                voxels_.emplace_back();
+                index_.insert(block_voxel(delta.entries_[g.begin].order), slot);
             }
-            kept.push_back(k);
+            Voxel& v = voxels_[slot];
+            const std::size_t mid = g.begin + g.removed;
+            const std::size_t end = mid + g.added;
+            std::vector<std::uint64_t> kept;
+            kept.reserve(v.keys.size() + g.added);
+            std::size_t ri = g.begin;
+            for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
+                while (ri < mid && delta.entries_[ri].key < k) ++ri;
+                if (ri < mid && delta.entries_[ri].key == k) {
+                    ++ri;
+                    continue;
+                }
+                kept.push_back(k);
+            }
+            const std::size_t n_kept = kept.size();
+            for (std::size_t a = mid; a < end; ++a) kept.push_back(delta.entries_[a].key);
+            std::inplace_merge(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(n_kept),
+                               kept.end());
+            v.keys = std::move(kept);
+            if (g.changed) v.rep = delta.moves_[next_move++].to;
+            v.word = g.rep_word;
         }
-        const std::size_t n_kept = kept.size();
-        for (std::size_t a = g.mid; a < g.end; ++a) kept.push_back(delta.entries_[a].key);
-        std::inplace_merge(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(n_kept),
-                           kept.end());
-        v.keys = std::move(kept);
-        v.rep = g.rep_position;
-        v.word = g.has_rep ? g.rep_word : kNoWord;
-    }
     occupied_ = static_cast<std::size_t>(static_cast<std::int64_t>(occupied_) + delta.size_change_);
 }
 

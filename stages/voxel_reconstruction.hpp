@@ -70,16 +70,20 @@ public:
             std::uint32_t word;
             bool add;
         };
-        struct Group {                    // one touched voxel
-            std::size_t begin, mid, end;  // [begin, mid) removed keys, [mid, end) added keys
-            std::uint32_t slot;           // kNoWord if the voxel does not exist yet
-            bool has_rep;
-            std::uint64_t rep_key;
-            Point3f rep_position;
-            std::uint32_t rep_word;
+        // One touched voxel: 32 bytes. Its entries are [begin, begin + removed) removed keys,
+        // then `added` added keys; its new representative's position is the `to` of its move
+        // (in moves(), in group order) when `changed`, else the voxel keeps its own.
+        struct Group {
+            std::size_t begin;
+            std::uint32_t removed, added;
+            std::uint32_t slot;      // kNoWord if the voxel does not exist yet
+            std::uint32_t rep_word;  // the new representative's word, kNoWord if none is left
+            bool changed;            // the representative leaves, joins or moves
         };
         std::vector<Entry> entries_;
-        std::vector<Group> groups_;
+        // The groups as the parallel chunks made them, in voxel order: kept per chunk rather
+        // than joined, so that no second copy of them is ever made.
+        std::vector<std::vector<Group>> group_chunks_;
         std::vector<RepresentativeMove> moves_;
         std::vector<std::size_t> block_starts_{0};
         std::int64_t size_change_ = 0;
