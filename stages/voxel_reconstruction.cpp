@@ -51,6 +51,28 @@ void VoxelReconstruction::VoxelMap::insert(std::uint64_t key, std::uint32_t slot
     slots_[i] = slot;
 }
 
+void VoxelReconstruction::VoxelMap::erase(std::uint64_t key) {
+    if (keys_.empty()) return;
+    const std::size_t mask = keys_.size() - 1;
+    std::size_t i = mix64(key) & mask;
+    while (keys_[i] != key) {
+        if (keys_[i] == kEmpty) return;
+        i = (i + 1) & mask;
+    }
+    // Every later key of the run whose home is not cyclically in (i, j] moves into the hole.
+    for (std::size_t j = (i + 1) & mask; keys_[j] != kEmpty; j = (j + 1) & mask) {
+        const std::size_t home = mix64(keys_[j]) & mask;
+        const bool stays = i <= j ? (i < home && home <= j) : (i < home || home <= j);
+        if (stays) continue;
+        keys_[i] = keys_[j];
+        slots_[i] = slots_[j];
+        i = j;
+    }
+    keys_[i] = kEmpty;
+    slots_[i] = kNoWord;
+    --size_;
+}
+
 void VoxelReconstruction::VoxelMap::clear() {
     keys_.clear();
     slots_.clear();
@@ -253,16 +275,31 @@ void VoxelReconstruction::apply(const Delta& delta) {
     for (const std::vector<Delta::Group>& chunk : delta.group_chunks_)
         for (const Delta::Group& g : chunk) {
             std::uint32_t slot = g.slot;
+            const std::uint64_t voxel = block_voxel(delta.entries_[g.begin].order);
             if (slot == kNoWord) {
-                slot = static_cast<std::uint32_t>(voxels_.size());
-                voxels_.emplace_back();
-                index_.insert(block_voxel(delta.entries_[g.begin].order), slot);
+                if (free_slots_.empty()) {
+                    slot = static_cast<std::uint32_t>(voxels_.size());
+                    voxels_.emplace_back();
+                } else {
+                    slot = free_slots_.back();
+                    free_slots_.pop_back();
+                }
+                index_.insert(voxel, slot);
             }
             Voxel& v = voxels_[slot];
             const std::size_t mid = g.begin + g.removed;
             const std::size_t end = mid + g.added;
+            if (v.keys.size() == g.removed && g.added == 0) {  // the voxel empties
+                std::vector<std::uint64_t>().swap(v.keys);
+                v.rep = Point3f::Zero();
+                v.word = kNoWord;
+                if (g.changed) ++next_move;
+                index_.erase(voxel);
+                free_slots_.push_back(slot);
+                continue;
+            }
             std::vector<std::uint64_t> kept;
-            kept.reserve(v.keys.size() + g.added);
+            kept.reserve(v.keys.size() - g.removed + g.added);  // the removed keys are its keys
             std::size_t ri = g.begin;
             for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
                 while (ri < mid && delta.entries_[ri].key < k) ++ri;
@@ -303,6 +340,7 @@ PointCloud VoxelReconstruction::rebuild(const InstanceSet& instances) {
     });
     index_.clear();
     voxels_.clear();
+    free_slots_.clear();
     PointCloud reps;
     for (std::size_t b = 0; b < items.size();) {
         Voxel v;

@@ -119,6 +119,8 @@ private:
     public:
         std::uint32_t find(std::uint64_t key) const;
         void insert(std::uint64_t key, std::uint32_t slot);
+        /// Removes key if present (backward-shift deletion: no tombstones).
+        void erase(std::uint64_t key);
         void clear();
         template <class F>
         void for_each(F&& f) const {
@@ -139,9 +141,10 @@ private:
 
     double epsilon_ = 1.0;
     int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the moves
-    VoxelMap index_;
+    VoxelMap index_;      // the occupied voxels only: a voxel that empties leaves it
     std::vector<Voxel> voxels_;
-    std::size_t occupied_ = 0;  // M = |R̂|
+    std::vector<std::uint32_t> free_slots_;  // slots of emptied voxels, reused by new ones
+    std::size_t occupied_ = 0;               // M = |R̂|
 };
 
 }  // namespace recur3d

@@ -179,6 +179,38 @@ TEST(VoxelReconstruction, DeltasFollowReconstructFromScratch) {
     }
 }
 
+// Emptied voxels leave the index and their slots are reused: removing every instance empties
+// the grid, and adding them back, half at a time in shuffled order, gives reconstruct() of the
+// model again (the index deletes by backward shift).
+TEST(VoxelReconstruction, EmptiedVoxelsAreForgottenAndTheirSlotsReused) {
+    Scene s = random_scene(3, true);
+    VoxelReconstruction grid(kEps, 4 * kEps);
+    grid.rebuild(s.instances());
+    const std::vector<std::uint32_t> words = s.word;
+    std::vector<InstanceChange> remove_all;
+    for (std::uint32_t f = 0; f < s.features.size(); ++f)
+        if (s.word[f] != kNoWord) remove_all.push_back({f, kNoWord});
+    grid.apply(grid.compute_delta(remove_all, s.instances(), nullptr));
+    for (const auto& c : remove_all) s.word[c.feature] = kNoWord;
+    EXPECT_EQ(grid.size(), 0u);
+    EXPECT_TRUE(grid.reconstruction().points.empty());
+    std::mt19937 rng(11);
+    for (int round = 0; round < 3; ++round) {
+        std::vector<InstanceChange> back;
+        for (std::uint32_t f = 0; f < s.features.size(); ++f)
+            if (words[f] != kNoWord && (s.word[f] == kNoWord) == (round % 2 == 0))
+                back.push_back({f, round % 2 == 0 ? words[f] : kNoWord});
+        std::shuffle(back.begin(), back.end(), rng);
+        back.resize(back.size() / 2 + 1);
+        grid.apply(grid.compute_delta(back, s.instances(), nullptr));
+        for (const auto& c : back) s.word[c.feature] = c.new_word;
+        const Reconstruction ref = reconstruct(s.alphabet, s.model(), kEps);
+        EXPECT_EQ(grid.reconstruction().points, ref.points) << "round " << round;
+        EXPECT_EQ(grid.reconstruction().word, ref.word) << "round " << round;
+        EXPECT_EQ(grid.size(), ref.points.size());
+    }
+}
+
 TEST(VoxelReconstruction, EmptyModelAndEmptyDelta) {
     Scene s = random_scene(3, false);
     std::fill(s.word.begin(), s.word.end(), kNoWord);
