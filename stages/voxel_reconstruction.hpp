@@ -80,6 +80,7 @@ public:
             std::uint32_t rep_word;  // the new representative's word, kNoWord if none is left
             bool changed;            // the representative leaves, joins or moves
         };
+        static_assert(sizeof(Group) <= 32 && sizeof(Entry) <= 24);
         std::vector<Entry> entries_;
         // The groups as the parallel chunks made them, in voxel order: kept per chunk rather
         // than joined, so that no second copy of them is ever made.
