@@ -75,7 +75,8 @@ public:
         const std::size_t n = unit.size();
         const double guess = 8.0 * std::sqrt(4.0 * kPi / static_cast<double>(n));
         std::vector<std::uint64_t> sub;
-        for (std::size_t i = 0; i < n; i += 8) sub.push_back(key_of(unit[i], guess));
+        const std::int64_t guess_lim = limit(guess);
+        for (std::size_t i = 0; i < n; i += 8) sub.push_back(key_of(unit[i], guess, guess_lim));
         std::sort(sub.begin(), sub.end());
         const auto occupied =
             static_cast<double>(std::unique(sub.begin(), sub.end()) - sub.begin());
@@ -93,12 +94,11 @@ public:
             return a.squared_dist < b.squared_dist ||
                    (a.squared_dist == b.squared_dist && a.index < b.index);
         };
-        // The `want` nearest of `out`, sorted.
+        // The `want` nearest of `out`, unsorted but with the farthest of them last.
         const auto keep_nearest = [&] {
             const auto kth = out.begin() + static_cast<std::ptrdiff_t>(want) - 1;
             std::nth_element(out.begin(), kth, out.end(), by);
             out.resize(want);
-            std::sort(out.begin(), out.end(), by);
         };
         for (std::int64_t r = 2;; r *= 2) {
             out.clear();
@@ -107,12 +107,12 @@ public:
                 for (std::size_t j = 0; j < sorted_.size(); ++j)
                     out.push_back({order_[j], (sorted_[j] - p).squaredNorm()});
                 keep_nearest();
+                std::sort(out.begin(), out.end(), by);
                 return;
             }
             // Only the grid's columns (x, y): beyond them the clamped keys would repeat one.
-            const std::int64_t lim = limit(h_);
-            for (std::int64_t x = std::max(cx - r, -lim); x <= std::min(cx + r, lim); ++x)
-                for (std::int64_t y = std::max(cy - r, -lim); y <= std::min(cy + r, lim); ++y) {
+            for (std::int64_t x = std::max(cx - r, -lim_); x <= std::min(cx + r, lim_); ++x)
+                for (std::int64_t y = std::max(cy - r, -lim_); y <= std::min(cy + r, lim_); ++y) {
                     // One run of keys per (x, y): z is the key's lowest field.
                     const std::uint64_t lo = pack(x, y, cz - r), hi = pack(x, y, cz + r);
                     auto it = std::lower_bound(cells_.begin(), cells_.end(), lo);
@@ -126,8 +126,10 @@ public:
             const bool everything = reach > 2.0;  // every direction is within 2 of every other
             if (out.size() >= want) {
                 keep_nearest();
-                if (static_cast<double>(out.back().squared_dist) <= reach * reach || everything)
+                if (static_cast<double>(out.back().squared_dist) <= reach * reach || everything) {
+                    std::sort(out.begin(), out.end(), by);
                     return;
+                }
             } else if (everything) {
                 std::sort(out.begin(), out.end(), by);
                 return;
@@ -144,8 +146,7 @@ private:
     static std::int64_t limit(double h) {
         return static_cast<std::int64_t>(std::ceil(1.0 / h)) + 2;
     }
-    static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z, double h) {
-        const std::int64_t lim = limit(h);
+    static std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t lim) {
         const auto side = static_cast<std::uint64_t>(2 * lim + 1);
         const auto at = [lim](std::int64_t c) {
             return static_cast<std::uint64_t>(std::clamp(c, -lim, lim) + lim);
@@ -153,17 +154,18 @@ private:
         return (at(x) * side + at(y)) * side + at(z);
     }
     std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) const {
-        return pack(x, y, z, h_);
+        return pack(x, y, z, lim_);
     }
-    static std::uint64_t key_of(const Point3f& u, double h) {
-        return pack(coord(u.x(), h), coord(u.y(), h), coord(u.z(), h), h);
+    static std::uint64_t key_of(const Point3f& u, double h, std::int64_t lim) {
+        return pack(coord(u.x(), h), coord(u.y(), h), coord(u.z(), h), lim);
     }
 
     void build(double h) {
         h_ = h;
+        lim_ = limit(h);
         const std::size_t n = unit_.size();
         std::vector<std::uint64_t> key(n);
-        for (std::size_t i = 0; i < n; ++i) key[i] = key_of(unit_[i], h_);
+        for (std::size_t i = 0; i < n; ++i) key[i] = key_of(unit_[i], h_, lim_);
         order_ = order_by_key(key);
         sorted_.resize(n);
         for (std::size_t j = 0; j < n; ++j) {
@@ -179,6 +181,7 @@ private:
 
     const PointCloud& unit_;
     double h_ = 1.0;
+    std::int64_t lim_ = 3;              // limit(h_)
     std::vector<std::uint32_t> order_;  // point indices by cell key
     PointCloud sorted_;                 // unit_[order_[j]]: a cell's points side by side
     std::vector<std::uint64_t> cells_;  // the occupied cells' keys, ascending

@@ -191,7 +191,7 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
                 bool has_rep = false;
                 std::uint64_t rep_key = 0;
                 Point3f rep_position = Point3f::Zero();
-                std::uint32_t rep_word = kNoWord;
+                std::uint32_t rep_word = kNoWord;  // stays kNoWord without a representative
             } g;
             const Voxel* vox = slot != kNoWord ? &voxels_[slot] : nullptr;
             const std::vector<std::uint64_t>& old_keys = vox != nullptr ? vox->keys : no_keys;
@@ -242,8 +242,7 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
                      entries[b].order >> (3 * block_bits_)});
             chunk_dm[ci] += (g.has_rep ? 1 : 0) - (old_has ? 1 : 0);
             groups.push_back({b, static_cast<std::uint32_t>(mid - b),
-                              static_cast<std::uint32_t>(e - mid), slot,
-                              g.has_rep ? g.rep_word : kNoWord, changed});
+                              static_cast<std::uint32_t>(e - mid), slot, g.rep_word, changed});
             b = e;
         }
     });
@@ -275,7 +274,7 @@ void VoxelReconstruction::apply(const Delta& delta) {
     for (const std::vector<Delta::Group>& chunk : delta.group_chunks_)
         for (const Delta::Group& g : chunk) {
             std::uint32_t slot = g.slot;
-            const std::uint64_t voxel = block_voxel(delta.entries_[g.begin].order);
+            const auto voxel = [&] { return block_voxel(delta.entries_[g.begin].order); };
             if (slot == kNoWord) {
                 if (free_slots_.empty()) {
                     slot = static_cast<std::uint32_t>(voxels_.size());
@@ -284,7 +283,7 @@ void VoxelReconstruction::apply(const Delta& delta) {
                     slot = free_slots_.back();
                     free_slots_.pop_back();
                 }
-                index_.insert(voxel, slot);
+                index_.insert(voxel(), slot);
             }
             Voxel& v = voxels_[slot];
             const std::size_t mid = g.begin + g.removed;
@@ -294,7 +293,7 @@ void VoxelReconstruction::apply(const Delta& delta) {
                 v.rep = Point3f::Zero();
                 v.word = kNoWord;
                 if (g.changed) ++next_move;
-                index_.erase(voxel);
+                index_.erase(voxel());
                 free_slots_.push_back(slot);
                 continue;
             }
