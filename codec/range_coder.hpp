@@ -240,6 +240,14 @@ public:
         m.update(bit);
     }
     void encode_direct(std::uint32_t, int bits) { cost_ += static_cast<std::uint64_t>(bits) << 16; }
+    /// The same as `n` calls of encode(m, 0), in far fewer steps for long runs: once m has its
+    /// full shift and sits at its least probability of a 1 (where a 0 leaves it), every further
+    /// 0 costs the same.
+    void encode_zeros(BitModel& m, std::size_t n) {
+        for (; n > 0 && !(m.shift == BitModel::kMaxShift && m.p1 == BitModel::kMin); --n)
+            encode(m, 0);
+        cost_ += n * table_[(65536U - BitModel::kMin + 8) >> 4];
+    }
     /// Total cost in bits.
     double bits() const { return static_cast<double>(cost_) / 65536.0; }
 

@@ -24,9 +24,13 @@ constexpr double kMinRange = 1e-3;  // points closer to the sensor are coded at 
 
 // Encoder, cost counter and decoder behind one interface, so that a single traversal of the
 // range image defines the stream for all three (the decoder cannot drift from the encoder).
+//
+// kSkipRuns: whether the traversal may price a run of empty pixels with no occupied neighbour
+// (one context, all zeros) in one step; only a counter can, and it gives the same bits.
 struct EncodeOps {
     RangeEncoder& coder;
     static constexpr bool kDecoding = false;
+    static constexpr bool kSkipRuns = false;
     int bit(BitModel& m, int b) {
         coder.encode(m, b);
         return b;
@@ -41,9 +45,12 @@ struct EncodeOps {
     }
 };
 
+template <bool SkipRuns>
 struct CountOps {
     BitCounter& coder;
     static constexpr bool kDecoding = false;
+    static constexpr bool kSkipRuns = SkipRuns;
+    void zeros(BitModel& m, std::size_t n) { coder.encode_zeros(m, n); }
     int bit(BitModel& m, int b) {
         coder.encode(m, b);
         return b;
@@ -61,6 +68,7 @@ struct CountOps {
 struct DecodeOps {
     RangeDecoder& coder;
     static constexpr bool kDecoding = true;
+    static constexpr bool kSkipRuns = false;
     int bit(BitModel& m, int) { return coder.decode(m); }
     bool exhausted() const { return coder.overrun(); }
     std::uint32_t uint(UIntModel& m, std::uint32_t) { return decode_uint(coder, m); }
@@ -77,7 +85,8 @@ struct RowBuffer {
     std::vector<std::uint8_t> occ;
     std::vector<std::uint8_t> multi;
     std::vector<std::int32_t> k;
-    std::vector<std::int32_t> residual;  // of the nearest return's range bin
+    std::vector<std::int32_t> residual;   // of the nearest return's range bin
+    std::vector<std::uint32_t> occupied;  // the occupied columns (+kPad), in order
     explicit RowBuffer(std::size_t columns)
         : occ(columns + 2 * kPad, 0),
           multi(columns + 2 * kPad, 0),
@@ -86,6 +95,7 @@ struct RowBuffer {
     void clear() {
         std::fill(occ.begin(), occ.end(), std::uint8_t{0});
         std::fill(multi.begin(), multi.end(), std::uint8_t{0});
+        occupied.clear();
     }
 };
 
@@ -249,6 +259,7 @@ void traverse(Ops ops,
         prev_nonempty = nonempty;
         if (!nonempty) continue;
         std::size_t left_x = 0;  // the last coded pixel of this row (+kPad), 0 = none yet
+        std::size_t up0_next = 0, up1_next = 0;  // kSkipRuns: cursors into the rows' occupied
         for (std::int32_t col = 0; col < columns; ++col) {
             const auto x = static_cast<std::size_t>(col + kPad);
             const unsigned ctx = static_cast<unsigned>(cur->occ[x - 1]) |
@@ -261,6 +272,26 @@ void traverse(Ops ops,
                                  static_cast<unsigned>(up[1]->occ[x]) << 7;
             const bool here = !Ops::kDecoding && next < cells.size() && cells[next].row == row &&
                               cells[next].col == col;
+            if constexpr (Ops::kSkipRuns) {
+                if (ctx == 0 && !here) {
+                    // Empty up to the next cell of this row, the first column whose context
+                    // sees the next occupied pixel of the row above (two columns before it) or
+                    // of the second row above (its own column); the cells left of this run are
+                    // more than three columns back, or the context would not be 0.
+                    auto end = static_cast<std::size_t>(columns + kPad);
+                    if (next < cells.size() && cells[next].row == row)
+                        end = std::min(end, static_cast<std::size_t>(cells[next].col + kPad));
+                    const auto& o0 = up[0]->occupied;
+                    while (up0_next < o0.size() && o0[up0_next] <= x + 2) ++up0_next;
+                    if (up0_next < o0.size()) end = std::min<std::size_t>(end, o0[up0_next] - 2);
+                    const auto& o1 = up[1]->occupied;
+                    while (up1_next < o1.size() && o1[up1_next] <= x) ++up1_next;
+                    if (up1_next < o1.size()) end = std::min<std::size_t>(end, o1[up1_next]);
+                    ops.zeros(m.occupied[0], end - x);
+                    col += static_cast<std::int32_t>(end - x) - 1;
+                    continue;
+                }
+            }
             if (!ops.bit(m.occupied[ctx], here ? 1 : 0)) continue;
             std::size_t n = 1;
             if constexpr (!Ops::kDecoding) {
@@ -284,6 +315,7 @@ void traverse(Ops ops,
             std::int32_t k = p.value + residual;
             choice.update(p, k);
             cur->occ[x] = 1;
+            if constexpr (Ops::kSkipRuns) cur->occupied.push_back(static_cast<std::uint32_t>(x));
             cur->multi[x] = n > 1 ? 1 : 0;
             cur->k[x] = k;
             cur->residual[x] = residual;
@@ -439,7 +471,13 @@ std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const Spheri
 
 double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid) {
     BitCounter counter;
-    traverse(CountOps{counter}, grid, cells, nullptr, cells.size());
+    traverse(CountOps<true>{counter}, grid, cells, nullptr, cells.size());
+    return counter.bits();
+}
+
+double cells_cost_bits_every_pixel(std::span<const Cell> cells, const SphericalGrid& grid) {
+    BitCounter counter;
+    traverse(CountOps<false>{counter}, grid, cells, nullptr, cells.size());
     return counter.bits();
 }
 

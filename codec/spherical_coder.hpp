@@ -84,6 +84,10 @@ std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const Spheri
 /// The ideal cost in bits of encode_cells (same models, no bytes), for pricing choices.
 double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid);
 
+/// cells_cost_bits pricing every pixel one by one, as the encoder codes them: the reference the
+/// counter's shortcut over empty runs is tested against.
+double cells_cost_bits_every_pixel(std::span<const Cell> cells, const SphericalGrid& grid);
+
 /// Decodes `count` cells from encode_cells' stream. Throws std::runtime_error if the stream is
 /// inconsistent (a cell outside the grid, more cells than the grid has, a stream cut short).
 std::vector<Cell> decode_cells(std::span<const std::uint8_t> bytes,

@@ -43,6 +43,28 @@ TEST(RangeCoder, SkewedBitsRoundTripNearTheIdealCost) {
     EXPECT_GT(size_bits, 0.99 * entropy);
 }
 
+// A run of zeros priced in one call costs what pricing them one by one costs, and leaves the
+// model where the single calls leave it: from fresh models, after runs of ones, from every shift.
+TEST(RangeCoder, PricedRunsOfZerosEqualSingleZeros) {
+    std::mt19937 rng(17);
+    for (int trial = 0; trial < 2000; ++trial) {
+        BitModel a, b;
+        BitCounter one, run;
+        const int ones = static_cast<int>(rng() % 40);
+        for (int i = 0; i < ones; ++i) {
+            const int bit = static_cast<int>(rng() % 4 != 0);
+            one.encode(a, bit);
+            run.encode(b, bit);
+        }
+        const std::size_t n = trial < 10 ? static_cast<std::size_t>(trial) : rng() % 3000;
+        for (std::size_t i = 0; i < n; ++i) one.encode(a, 0);
+        run.encode_zeros(b, n);
+        ASSERT_EQ(one.bits(), run.bits()) << "trial " << trial << ", " << n << " zeros";
+        ASSERT_EQ(a.p1, b.p1);
+        ASSERT_EQ(a.shift, b.shift);
+    }
+}
+
 TEST(RangeCoder, IntegersAndDirectBitsRoundTrip) {
     std::mt19937 rng(5);
     std::vector<std::uint32_t> u{0, 1, 2, 3, 4, 7, 8, 255, 256, 65535, 1U << 20, 0xFFFFFFFEU};

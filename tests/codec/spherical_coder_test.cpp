@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -122,6 +123,43 @@ TEST(SphericalCoder, IrregularCellsRoundTrip) {
     cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
     EXPECT_EQ(decode_cells(encode_cells(cells, grid), grid, cells.size()), cells);
     EXPECT_TRUE(decode_cells(encode_cells({}, grid), grid, 0).empty());
+}
+
+// The counter's shortcut over empty runs prices every image as pricing each pixel does, to the
+// bit: fine grids (sparse rows, long runs between beams), coarse ones, random cells with
+// several returns, cells in the first and last columns, one cell, none.
+TEST(SphericalCoder, PricingSkipsEmptyRunsExactly) {
+    std::mt19937 rng(19);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(1, 2, 0.5);
+    const double alpha = 0.5 * kPi / 180;
+    const PointCloud pts = box_scan(T, alpha, rng);
+    for (double f : {0.3, 0.4, 0.7, 1.0, 2.5}) {
+        const SphericalGrid grid = make_grid(alpha, f, 1.5);
+        const QuantizedScan q = quantize_scan(pts, T, grid);
+        const double fast = cells_cost_bits(q.cells, grid);
+        EXPECT_EQ(fast, cells_cost_bits_every_pixel(q.cells, grid)) << "angle factor " << f;
+        EXPECT_GT(fast, 0.0);
+    }
+    const SphericalGrid grid = make_grid(1.0 * kPi / 180, 1.0, 1.0);
+    for (int trial = 0; trial < 20; ++trial) {
+        std::vector<Cell> cells;
+        const int n = trial == 0 ? 1 : static_cast<int>(rng() % 5000);
+        for (int i = 0; i < n; ++i) {
+            const auto row = static_cast<std::int32_t>(rng() % 40);
+            const auto col = static_cast<std::int32_t>(
+                i % 7 == 0 ? (rng() % 2) * (grid.columns() - 1) : rng() % grid.columns());
+            const auto k = static_cast<std::int32_t>(rng() % 50);
+            cells.push_back({row, col, k});
+            if (i % 5 == 0)
+                cells.push_back({row, col, k + 1 + static_cast<std::int32_t>(rng() % 9)});
+        }
+        std::sort(cells.begin(), cells.end());
+        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+        EXPECT_EQ(cells_cost_bits(cells, grid), cells_cost_bits_every_pixel(cells, grid))
+            << "trial " << trial << ", " << cells.size() << " cells";
+    }
+    EXPECT_EQ(cells_cost_bits({}, grid), 0.0);
 }
 
 // Damaged streams throw or decode to cells inside the grid; they never read out of bounds.
