@@ -4,8 +4,10 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "stages/knn.hpp"
 
@@ -40,13 +42,22 @@ std::uint32_t support_within(const std::vector<Neighbor>& hits, double delta) {
 }  // namespace
 
 FeatureSites find_feature_sites(const Scan& scan, const FeatureConfig& config) {
-    FeatureSites sites{KdTree(scan.points), {}, {}, 0};
-    if (scan.points.empty()) return sites;
+    if (scan.points.empty()) return {KdTree(scan.points), {}, {}, 0};
     const double delta = config.delta_m;
+    // The tree and the range image's responses need nothing of each other: side by side.
+    std::optional<KdTree> tree;
+    std::vector<float> response;
+    tbb::parallel_invoke([&] { tree.emplace(scan.points); },
+                         [&] {
+                             if (!config.interest.enabled) return;
+                             const RangeImage image(scan, config.range_image);
+                             response = interest_responses(image, delta, config.interest,
+                                                           scan.points.size());
+                         });
+    FeatureSites sites{std::move(*tree), {}, {}, 0};
     if (config.interest.enabled) {
-        const RangeImage image(scan, config.range_image);
         InterestPoints interest =
-            detect_interest_points(scan, image, sites.tree, delta, config.interest);
+            select_interest_points(scan, response, sites.tree, delta, config.interest);
         sites.interest = std::move(interest.points);
         sites.interest_candidates = interest.candidates;
     }

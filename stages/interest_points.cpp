@@ -83,10 +83,21 @@ InterestPoints detect_interest_points(const Scan& scan,
                                       const KdTree& tree,
                                       double delta_m,
                                       const InterestPointConfig& config) {
+    if (!config.enabled || scan.points.empty()) return {};
+    return select_interest_points(scan,
+                                  interest_responses(image, delta_m, config, scan.points.size()),
+                                  tree, delta_m, config);
+}
+
+InterestPoints select_interest_points(const Scan& scan,
+                                      std::span<const float> response,
+                                      const KdTree& tree,
+                                      double delta_m,
+                                      const InterestPointConfig& config) {
     InterestPoints out;
     if (!config.enabled || scan.points.empty()) return out;
-    const std::vector<float> response =
-        interest_responses(image, delta_m, config, scan.points.size());
+    if (response.size() != scan.points.size())
+        throw std::invalid_argument("select_interest_points: one response per point expected");
     std::vector<std::uint32_t> candidates;
     for (std::uint32_t i = 0; i < response.size(); ++i)
         if (std::abs(response[i]) >= config.threshold && response[i] != 0.0F)

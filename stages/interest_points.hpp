@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -62,6 +63,14 @@ std::vector<float> interest_responses(const RangeImage& image,
 /// `tree` indexes scan.points. Deterministic and parallel.
 InterestPoints detect_interest_points(const Scan& scan,
                                       const RangeImage& image,
+                                      const KdTree& tree,
+                                      double delta_m,
+                                      const InterestPointConfig& config);
+
+/// The second half of detect_interest_points: the candidates among interest_responses' values
+/// (one per point of `scan`) and their suppression, which needs the tree.
+InterestPoints select_interest_points(const Scan& scan,
+                                      std::span<const float> response,
                                       const KdTree& tree,
                                       double delta_m,
                                       const InterestPointConfig& config);

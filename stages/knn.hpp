@@ -47,7 +47,7 @@ public:
     void radius_search(const Point3f& query, float radius_m, std::vector<Neighbor>& out) const {
         out.clear();
         if (size() == 0) return;
-        std::vector<std::pair<std::uint32_t, float>> hits;
+        auto& hits = hit_buffer();
         nanoflann::SearchParams params(32, 0.0F, false);
         index_->radiusSearch(query.data(), radius_m * radius_m, hits, params);
         out.reserve(hits.size());
@@ -61,9 +61,8 @@ public:
     /// Number of points with squared distance < radius_m² (no sorting, no index list kept).
     std::size_t radius_count(const Point3f& query, float radius_m) const {
         if (size() == 0) return 0;
-        std::vector<std::pair<std::uint32_t, float>> hits;
         nanoflann::SearchParams params(32, 0.0F, false);
-        return index_->radiusSearch(query.data(), radius_m * radius_m, hits, params);
+        return index_->radiusSearch(query.data(), radius_m * radius_m, hit_buffer(), params);
     }
 
     /// The k nearest points, sorted by (distance, index); fewer if the cloud is smaller.
@@ -95,6 +94,13 @@ public:
     }
 
 private:
+    // nanoflann's result list, kept per thread: a radius query then allocates nothing once the
+    // buffer has grown to its neighbourhoods (queries run by the million in feature extraction).
+    static std::vector<std::pair<std::uint32_t, float>>& hit_buffer() {
+        thread_local std::vector<std::pair<std::uint32_t, float>> hits;
+        return hits;
+    }
+
     struct Adaptor {
         const PointCloud* cloud;
         std::size_t kdtree_get_point_count() const { return cloud->size(); }

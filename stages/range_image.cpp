@@ -2,6 +2,9 @@
 // SPDX-License-Identifier: MIT
 #include "stages/range_image.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -38,10 +41,14 @@ RangeImage::RangeImage(const Scan& scan, const RangeImageConfig& config)
                                     "' needs finite alpha_h_rad and alpha_v_rad > 0");
     const std::size_t n = scan.points.size();
     std::vector<Angles> angles(n);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i)
+                angles[i] = angles_of(T_sensor_world_ * scan.points[i].cast<double>());
+        });
     double el_min = std::numbers::pi;
     double el_max = -std::numbers::pi;
     for (std::size_t i = 0; i < n; ++i) {
-        angles[i] = angles_of(T_sensor_world_ * scan.points[i].cast<double>());
         if (angles[i].range > 0.0) {
             el_min = std::min(el_min, angles[i].elevation);
             el_max = std::max(el_max, angles[i].elevation);

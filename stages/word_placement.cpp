@@ -27,19 +27,25 @@ SphericalBuckets::SphericalBuckets(const Scan& scan, std::span<const double> sig
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("SphericalBuckets: one σ per point expected");
     const std::size_t n = scan.points.size();
-    std::vector<double> az(n), el(n);
+    std::vector<double> az(n), el(n), range(n);
     std::vector<std::uint8_t> seen(n, 0);
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const Eigen::Vector3d s = T_sensor_world_ * scan.points[i].cast<double>();
+                range[i] = s.norm();
+                if (!(range[i] > 0.0) || !std::isfinite(range[i])) continue;
+                seen[i] = 1;
+                az[i] = std::atan2(s.y(), s.x());
+                el[i] = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+            }
+        });
     double el_min = std::numbers::pi, el_max = -std::numbers::pi;
     for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d s = T_sensor_world_ * scan.points[i].cast<double>();
-        const double range = s.norm();
-        if (!(range > 0.0) || !std::isfinite(range)) continue;
-        seen[i] = 1;
-        az[i] = std::atan2(s.y(), s.x());
-        el[i] = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+        if (!seen[i]) continue;
         el_min = std::min(el_min, el[i]);
         el_max = std::max(el_max, el[i]);
-        sigma_per_range_ = std::max(sigma_per_range_, sigmas[i] / range);
+        sigma_per_range_ = std::max(sigma_per_range_, sigmas[i] / range[i]);
     }
     if (el_min > el_max) el_min = el_max = 0.0;
     double width = 0.0, height = 0.0;
