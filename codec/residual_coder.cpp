@@ -138,10 +138,13 @@ std::vector<std::size_t> inliers_per_step(std::span<const Polar> pts,
     return tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, pts.size(), 2048), Counts(na * ns, 0),
         [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
-            std::vector<double> dr2(ns), scale(ns);
+            // Local copies: the counts' stores could alias the captured sizes, which would then
+            // be reloaded in the inner loop and keep it from vectorising.
+            const std::size_t n_a = na, n_s = ns;
+            std::vector<double> dr2(n_s), scale(n_s);
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const Polar& p = pts[i];
-                for (std::size_t s = 0; s < ns; ++s) {
+                for (std::size_t s = 0; s < n_s; ++s) {
                     const double delta =
                         round_even(p.log_range / steps[s]) * steps[s] - p.log_range;
                     const double ratio = 1.0 + delta * (1.0 + delta * (0.5 + delta / 6.0));  // e^δ
@@ -150,7 +153,7 @@ std::vector<std::size_t> inliers_per_step(std::span<const Polar> pts,
                     scale[s] = 2.0 * p.range * p.range * ratio;
                 }
                 const double s2 = sigmas[i] * sigmas[i];
-                for (std::size_t a = 0; a < na; ++a) {
+                for (std::size_t a = 0; a < n_a; ++a) {
                     const Angular& g = grids[a];
                     const std::int32_t col = std::clamp(
                         floor_nonnegative((p.azimuth + kPi) / g.az_step), 0, g.columns - 1);
@@ -164,8 +167,8 @@ std::vector<std::size_t> inliers_per_step(std::span<const Polar> pts,
                         p.cos_elevation * (1.0 - 0.5 * d_el * d_el) + p.sin_elevation * d_el;
                     const double gap =
                         one_minus_cos(d_el) + p.cos_elevation * cos_el_c * one_minus_cos(d_az);
-                    std::size_t* row_counts = acc.data() + a * ns;
-                    for (std::size_t s = 0; s < ns; ++s)
+                    std::size_t* row_counts = acc.data() + a * n_s;
+                    for (std::size_t s = 0; s < n_s; ++s)
                         row_counts[s] += dr2[s] + scale[s] * gap <= s2 ? 1 : 0;
                 }
             }
