@@ -235,8 +235,7 @@ class BitCounter {
 public:
     BitCounter() : table_(cost_table()) {}
     void encode(BitModel& m, int bit) {
-        const unsigned p = bit ? m.p1 : 65536U - m.p1;
-        cost_ += table_[(p + 8) >> 4];
+        cost_ += price(bit ? m.p1 : 65536U - m.p1);
         m.update(bit);
     }
     void encode_direct(std::uint32_t, int bits) { cost_ += static_cast<std::uint64_t>(bits) << 16; }
@@ -246,7 +245,7 @@ public:
     void encode_zeros(BitModel& m, std::size_t n) {
         for (; n > 0 && !(m.shift == BitModel::kMaxShift && m.p1 == BitModel::kMin); --n)
             encode(m, 0);
-        cost_ += n * table_[(65536U - BitModel::kMin + 8) >> 4];
+        cost_ += n * price(65536U - BitModel::kMin);
     }
     /// Total cost in bits.
     double bits() const { return static_cast<double>(cost_) / 65536.0; }
@@ -256,6 +255,9 @@ public:
     static const std::uint32_t* cost_table();
 
 private:
+    /// The price of a bit of probability p·2^-16 (one formula for single bits and runs).
+    std::uint32_t price(unsigned p) const { return table_[(p + 8) >> 4]; }
+
     const std::uint32_t* table_;  // cost_table(), looked up once (the coder's inner loop)
     std::uint64_t cost_ = 0;
 };
