@@ -287,8 +287,10 @@ BicTerms AlphabetLearner::set_instance_poses(std::vector<Eigen::Isometry3d> pose
 }
 
 void AlphabetLearner::apply(const Delta& delta) {
+    // The grid first: a delta worked out in passes is worked out again from the old words (a
+    // candidate is in the alphabet by now, at its id).
+    grid_.apply(delta.voxels, delta.changes, instances(), nullptr);
     for (const InstanceChange& c : delta.changes) instance_word_[c.feature] = c.new_word;
-    grid_.apply(delta.voxels);
     instances_ =
         static_cast<std::size_t>(static_cast<std::int64_t>(instances_) + delta.delta_instances);
     std::vector<std::int64_t> old_q(delta.dq.size());

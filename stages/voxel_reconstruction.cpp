@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "stages/cell_key.hpp"
 #include "stages/hash.hpp"
@@ -20,6 +21,18 @@ std::uint32_t key_point(std::uint64_t key) { return static_cast<std::uint32_t>(k
 
 const Word& word_of(const InstanceSet& instances, std::uint32_t id, const Word* candidate) {
     return id < instances.alphabet.words.size() ? instances.alphabet.words[id] : *candidate;
+}
+
+// The words a change moves points of, in the order their points are emitted: the old word's
+// (leaving), then the new word's (joining): f(word id, word, add).
+template <class F>
+void for_each_changed_word(const InstanceChange& ch,
+                           const InstanceSet& instances,
+                           const Word* candidate,
+                           F&& f) {
+    const std::uint32_t old_word = instances.word[ch.feature];
+    if (old_word != kNoWord) f(old_word, instances.alphabet.words[old_word], false);
+    if (ch.new_word != kNoWord) f(ch.new_word, word_of(instances, ch.new_word, candidate), true);
 }
 
 }  // namespace
@@ -79,8 +92,10 @@ void VoxelReconstruction::VoxelMap::clear() {
     size_ = 0;
 }
 
-VoxelReconstruction::VoxelReconstruction(double epsilon_m, double max_block_m)
-    : epsilon_(epsilon_m) {
+VoxelReconstruction::VoxelReconstruction(double epsilon_m,
+                                         double max_block_m,
+                                         std::size_t max_pass_entries)
+    : epsilon_(epsilon_m), max_pass_entries_(std::max<std::size_t>(1, max_pass_entries)) {
     while (block_bits_ < 8 && std::ldexp(epsilon_, block_bits_ + 1) <= max_block_m) ++block_bits_;
 }
 
@@ -110,48 +125,112 @@ std::uint64_t VoxelReconstruction::block_voxel(std::uint64_t order) const {
     return (x << (2 * kCellAxisBits)) | (y << kCellAxisBits) | z;
 }
 
-VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
+std::size_t VoxelReconstruction::change_points(std::span<const InstanceChange> changes,
+                                               const InstanceSet& instances,
+                                               const Word* candidate) {
+    std::size_t n = 0;
+    for (const InstanceChange& ch : changes)
+        for_each_changed_word(ch, instances, candidate,
+                              [&](std::uint32_t, const Word& w, bool) { n += w.points.size(); });
+    return n;
+}
+
+VoxelReconstruction::PassPlan VoxelReconstruction::plan_passes(
     std::span<const InstanceChange> changes,
     const InstanceSet& instances,
-    const Word* candidate) const {
-    using Entry = Delta::Entry;
-    using Group = Delta::Group;
-    Delta delta;
-    // 1. The word points that leave and join voxels.
+    const Word* candidate,
+    std::size_t points) const {
+    PassPlan plan;
+    if (points <= max_pass_entries_) return plan;
+    // Cut at quantiles of a sample of the points' block orders: every s-th point in emission
+    // order (change by change), so the cuts do not depend on the thread count.
+    const std::size_t passes = (points + max_pass_entries_ - 1) / max_pass_entries_;
+    const std::size_t step = std::max<std::size_t>(1, points / (64 * passes));
     std::vector<std::size_t> offset(changes.size() + 1, 0);
-    for (std::size_t c = 0; c < changes.size(); ++c) {
-        const InstanceChange& ch = changes[c];
-        const std::uint32_t old_word = instances.word[ch.feature];
-        std::size_t n = 0;
-        if (old_word != kNoWord) n += instances.alphabet.words[old_word].points.size();
-        if (ch.new_word != kNoWord) n += word_of(instances, ch.new_word, candidate).points.size();
-        offset[c + 1] = offset[c] + n;
-    }
-    delta.entries_.resize(offset.back());
+    for (std::size_t c = 0; c < changes.size(); ++c)
+        offset[c + 1] = offset[c] + change_points(changes.subspan(c, 1), instances, candidate);
+    std::vector<std::uint64_t> sample((points + step - 1) / step);
+    plan.reach.assign(changes.size(), {~std::uint64_t{0}, 0});
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, changes.size(), 16),
         [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t c = r.begin(); c != r.end(); ++c) {
-                const InstanceChange& ch = changes[c];
-                const Eigen::Isometry3d& T = instances.pose(ch.feature);
+                const Eigen::Isometry3d& T = instances.pose(changes[c].feature);
+                auto& [least, greatest] = plan.reach[c];
                 std::size_t e = offset[c];
-                const auto emit = [&](std::uint32_t word_id, bool add) {
-                    const Word& w = word_of(instances, word_id, candidate);
-                    for (std::size_t p = 0; p < w.points.size(); ++p) {
-                        const Point3f pos = place(T, w.points[p]);
-                        const std::uint64_t voxel = voxel_key(pos, epsilon_);
-                        delta.entries_[e++] = {
-                            block_order(voxel),
-                            contributor_key(ch.feature, static_cast<std::uint32_t>(p)), word_id,
-                            add};
-                    }
-                };
-                if (instances.word[ch.feature] != kNoWord) emit(instances.word[ch.feature], false);
-                if (ch.new_word != kNoWord) emit(ch.new_word, true);
+                for_each_changed_word(
+                    changes[c], instances, candidate, [&](std::uint32_t, const Word& w, bool) {
+                        for (std::size_t p = 0; p < w.points.size(); ++p, ++e) {
+                            const std::uint64_t order =
+                                block_order(voxel_key(place(T, w.points[p]), epsilon_));
+                            least = std::min(least, order);
+                            greatest = std::max(greatest, order);
+                            if (e % step == 0) sample[e / step] = order;
+                        }
+                    });
             }
         });
+    std::sort(sample.begin(), sample.end());
+    for (std::size_t k = 1; k < passes; ++k) {
+        const std::uint64_t cut = sample[k * sample.size() / passes];
+        if (cut > 0 && (plan.cuts.empty() || cut > plan.cuts.back())) plan.cuts.push_back(cut);
+    }
+    if (plan.cuts.empty()) plan.reach.clear();
+    return plan;
+}
+
+VoxelReconstruction::Pass VoxelReconstruction::compute_pass(std::span<const InstanceChange> changes,
+                                                            const InstanceSet& instances,
+                                                            const Word* candidate,
+                                                            const PassPlan& plan,
+                                                            std::size_t k) const {
+    using Entry = Delta::Entry;
+    using Group = Delta::Group;
+    Pass pass;
+    const std::uint64_t lo = plan.lo(k), hi = plan.hi(k);
+    // 1. The word points that leave and join voxels of the pass, gathered per fixed run of
+    // changes and joined; their order is of no account (the sort below is total).
+    constexpr std::size_t kRun = 64;
+    const std::size_t n_runs = (changes.size() + kRun - 1) / kRun;
+    std::vector<std::vector<Entry>> runs(n_runs);
+    tbb::parallel_for(std::size_t{0}, n_runs, [&](std::size_t run) {
+        std::vector<Entry>& out = runs[run];
+        const std::size_t end = std::min(changes.size(), (run + 1) * kRun);
+        if (plan.reach.empty())  // one pass: every point of the run is in it
+            out.reserve(
+                change_points(changes.subspan(run * kRun, end - run * kRun), instances, candidate));
+        for (std::size_t c = run * kRun; c < end; ++c) {
+            if (!plan.reach.empty() && (plan.reach[c].second < lo || plan.reach[c].first >= hi))
+                continue;  // none of its points is in this pass
+            const InstanceChange& ch = changes[c];
+            const Eigen::Isometry3d& T = instances.pose(ch.feature);
+            for_each_changed_word(
+                ch, instances, candidate, [&](std::uint32_t word_id, const Word& w, bool add) {
+                    for (std::size_t p = 0; p < w.points.size(); ++p) {
+                        const std::uint64_t order =
+                            block_order(voxel_key(place(T, w.points[p]), epsilon_));
+                        if (order < lo || order >= hi) continue;
+                        out.push_back({order,
+                                       contributor_key(ch.feature, static_cast<std::uint32_t>(p)),
+                                       word_id, add});
+                    }
+                });
+        }
+    });
+    if (n_runs == 1) {
+        pass.entries = std::move(runs.front());
+    } else {
+        std::vector<std::size_t> at(n_runs + 1, 0);
+        for (std::size_t run = 0; run < n_runs; ++run) at[run + 1] = at[run] + runs[run].size();
+        pass.entries.resize(at.back());
+        tbb::parallel_for(std::size_t{0}, n_runs, [&](std::size_t run) {
+            std::copy(runs[run].begin(), runs[run].end(),
+                      pass.entries.begin() + static_cast<std::ptrdiff_t>(at[run]));
+            std::vector<Entry>().swap(runs[run]);
+        });
+    }
     // A total order, so the parallel sort gives the same sequence whatever the thread count.
-    tbb::parallel_sort(delta.entries_.begin(), delta.entries_.end(),
+    tbb::parallel_sort(pass.entries.begin(), pass.entries.end(),
                        [](const Entry& a, const Entry& b) {
                            if (a.order != b.order) return a.order < b.order;
                            if (a.add != b.add) return b.add;
@@ -164,7 +243,7 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
         RepresentativeMove move;
         std::uint64_t block;
     };
-    const std::vector<Entry>& entries = delta.entries_;
+    const std::vector<Entry>& entries = pass.entries;
     std::vector<std::size_t> cuts{0};
     const std::size_t n_entries = entries.size();
     const std::size_t chunk = std::max<std::size_t>(4096, n_entries / 64 + 1);
@@ -247,34 +326,84 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
         }
     });
     // The moves joined with an exact reservation, each chunk freed once copied, so the peak is
-    // not twice the moves of a candidate that touches most voxels; the groups stay in their
-    // chunks. The moves of one block are contiguous (the sort order), so the blocks are the runs
-    // of equal `block`.
+    // not twice the moves of a pass that touches most voxels; the groups stay in their chunks.
     std::size_t n_moved = 0;
     for (std::size_t ci = 0; ci < n_chunks; ++ci) n_moved += chunk_moved[ci].size();
-    delta.moves_.reserve(n_moved);
-    delta.group_chunks_ = std::move(chunk_groups);
-    std::uint64_t last_block = 0;
+    pass.moves.reserve(n_moved);
+    pass.move_blocks.reserve(n_moved);
     for (std::size_t ci = 0; ci < n_chunks; ++ci) {
         for (const Moved& m : chunk_moved[ci]) {
-            if (!delta.moves_.empty() && m.block != last_block)
-                delta.block_starts_.push_back(delta.moves_.size());
-            delta.moves_.push_back(m.move);
-            last_block = m.block;
+            pass.moves.push_back(m.move);
+            pass.move_blocks.push_back(m.block);
         }
         std::vector<Moved>().swap(chunk_moved[ci]);
-        delta.size_change_ += chunk_dm[ci];
+        pass.size_change += chunk_dm[ci];
+    }
+    pass.group_chunks = std::move(chunk_groups);
+    return pass;
+}
+
+VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
+    std::span<const InstanceChange> changes,
+    const InstanceSet& instances,
+    const Word* candidate) const {
+    Delta delta;
+    delta.points_ = change_points(changes, instances, candidate);
+    const PassPlan plan = plan_passes(changes, instances, candidate, delta.points_);
+    delta.kept_ = plan.passes() == 1;
+    // The moves of one block are contiguous (the sort order, and the passes cover ascending
+    // ranges of it), so the blocks are the runs of equal block over all passes.
+    std::uint64_t last_block = 0;
+    for (std::size_t k = 0; k < plan.passes(); ++k) {
+        Pass pass = compute_pass(changes, instances, candidate, plan, k);
+        if (delta.kept_) {
+            delta.moves_ = std::move(pass.moves);
+            delta.entries_ = std::move(pass.entries);
+            delta.group_chunks_ = std::move(pass.group_chunks);
+        } else {
+            delta.moves_.insert(delta.moves_.end(), pass.moves.begin(), pass.moves.end());
+        }
+        const std::size_t first = delta.moves_.size() - pass.move_blocks.size();
+        for (std::size_t m = 0; m < pass.move_blocks.size(); ++m) {
+            if (first + m > 0 && pass.move_blocks[m] != last_block)
+                delta.block_starts_.push_back(first + m);
+            last_block = pass.move_blocks[m];
+        }
+        delta.size_change_ += pass.size_change;
     }
     if (!delta.moves_.empty()) delta.block_starts_.push_back(delta.moves_.size());
     return delta;
 }
 
-void VoxelReconstruction::apply(const Delta& delta) {
+void VoxelReconstruction::apply(const Delta& delta,
+                                std::span<const InstanceChange> changes,
+                                const InstanceSet& instances,
+                                const Word* candidate) {
+    if (change_points(changes, instances, candidate) != delta.points_)
+        throw std::logic_error(
+            "VoxelReconstruction::apply: the changes are not those of the delta");
+    if (delta.kept_) {
+        apply_groups(delta.entries_, delta.group_chunks_, delta.moves_);
+    } else {
+        // Pass by pass, each committed before the next is worked out: the passes' voxels are
+        // disjoint, so a pass reads nothing that an earlier one changed.
+        const PassPlan plan = plan_passes(changes, instances, candidate, delta.points_);
+        for (std::size_t k = 0; k < plan.passes(); ++k) {
+            const Pass pass = compute_pass(changes, instances, candidate, plan, k);
+            apply_groups(pass.entries, pass.group_chunks, pass.moves);
+        }
+    }
+    occupied_ = static_cast<std::size_t>(static_cast<std::int64_t>(occupied_) + delta.size_change_);
+}
+
+void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
+                                       const std::vector<std::vector<Delta::Group>>& group_chunks,
+                                       std::span<const RepresentativeMove> moves) {
     std::size_t next_move = 0;  // the moves are in group order, one for each changed group
-    for (const std::vector<Delta::Group>& chunk : delta.group_chunks_)
+    for (const std::vector<Delta::Group>& chunk : group_chunks)
         for (const Delta::Group& g : chunk) {
             std::uint32_t slot = g.slot;
-            const auto voxel = [&] { return block_voxel(delta.entries_[g.begin].order); };
+            const auto voxel = [&] { return block_voxel(entries[g.begin].order); };
             if (slot == kNoWord) {
                 if (free_slots_.empty()) {
                     slot = static_cast<std::uint32_t>(voxels_.size());
@@ -301,22 +430,21 @@ void VoxelReconstruction::apply(const Delta& delta) {
             kept.reserve(v.keys.size() - g.removed + g.added);  // the removed keys are its keys
             std::size_t ri = g.begin;
             for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
-                while (ri < mid && delta.entries_[ri].key < k) ++ri;
-                if (ri < mid && delta.entries_[ri].key == k) {
+                while (ri < mid && entries[ri].key < k) ++ri;
+                if (ri < mid && entries[ri].key == k) {
                     ++ri;
                     continue;
                 }
                 kept.push_back(k);
             }
             const std::size_t n_kept = kept.size();
-            for (std::size_t a = mid; a < end; ++a) kept.push_back(delta.entries_[a].key);
+            for (std::size_t a = mid; a < end; ++a) kept.push_back(entries[a].key);
             std::inplace_merge(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(n_kept),
                                kept.end());
             v.keys = std::move(kept);
-            if (g.changed) v.rep = delta.moves_[next_move++].to;
+            if (g.changed) v.rep = moves[next_move++].to;
             v.word = g.rep_word;
         }
-    occupied_ = static_cast<std::size_t>(static_cast<std::int64_t>(occupied_) + delta.size_change_);
 }
 
 PointCloud VoxelReconstruction::rebuild(const InstanceSet& instances) {

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "stages/model.hpp"
@@ -45,8 +47,17 @@ class VoxelReconstruction {
 public:
     /// An empty grid of voxel size epsilon_m (metres, > 0). Moved representatives are reported
     /// in blocks of 2^b × 2^b × 2^b voxels, b the largest in 0..8 with 2^b·ε ≤ max_block_m (one
-    /// ΔQ search per block).
-    VoxelReconstruction(double epsilon_m = 1.0, double max_block_m = 0.0);
+    /// ΔQ search per block). A delta of more than max_pass_entries word points (old and new
+    /// words of its changes) is worked out in passes over ranges of voxels of about that many
+    /// points each, so that its memory is bounded by the pass rather than by the change set;
+    /// the result is the same whatever the bound.
+    VoxelReconstruction(double epsilon_m = 1.0,
+                        double max_block_m = 0.0,
+                        std::size_t max_pass_entries = kDefaultPassEntries);
+
+    /// Word points a pass of compute_delta and apply holds by default (24 bytes each, and at
+    /// most 32 bytes a touched voxel): about 100 MB.
+    static constexpr std::size_t kDefaultPassEntries = std::size_t{1} << 22;
 
     /// What a set of instance changes does to the grid; made by compute_delta, read by apply.
     class Delta {
@@ -57,6 +68,9 @@ public:
         std::span<const std::size_t> block_starts() const { return block_starts_; }
         /// Change of M = |R̂|.
         std::int64_t size_change() const { return size_change_; }
+        /// Whether the delta keeps the word points it moves (it was worked out in one pass);
+        /// otherwise apply works them out again, pass by pass.
+        bool kept() const { return kept_; }
 
     private:
         friend class VoxelReconstruction;
@@ -88,16 +102,27 @@ public:
         std::vector<RepresentativeMove> moves_;
         std::vector<std::size_t> block_starts_{0};
         std::int64_t size_change_ = 0;
+        std::size_t points_ = 0;  // the word points of the changes: apply checks its arguments
+        bool kept_ = true;
     };
 
     /// The delta of `changes` (distinct features) applied to `instances`, the model the grid
     /// holds now; `candidate` is the word of id instances.alphabet.words.size(), if a change
-    /// uses it. Parallel; the result does not depend on the thread count. The grid is unchanged.
+    /// uses it. Parallel; the result does not depend on the thread count or the pass bound. The
+    /// grid is unchanged.
     Delta compute_delta(std::span<const InstanceChange> changes,
                         const InstanceSet& instances,
                         const Word* candidate) const;
-    /// Commits a delta made by compute_delta on the current grid.
-    void apply(const Delta& delta);
+    /// Commits a delta that compute_delta made from the same changes, instances and candidate
+    /// on the current grid: neither the grid nor `instances` may have changed since (the
+    /// instances still hold the old words; the candidate may by now be in the alphabet, at its
+    /// id, and then be null). A delta that did not keep its word points is worked out again,
+    /// one pass at a time, each committed before the next. std::logic_error if the changes'
+    /// word points are not the delta's.
+    void apply(const Delta& delta,
+               std::span<const InstanceChange> changes,
+               const InstanceSet& instances,
+               const Word* candidate);
     /// Rebuilds the grid from every word point of `instances`; returns the representatives
     /// (R̂, ascending voxel key).
     PointCloud rebuild(const InstanceSet& instances);
@@ -136,13 +161,55 @@ private:
         std::size_t size_ = 0;
     };
 
+    /// One pass of compute_delta: the word points with block_order in [lo, hi), sorted, their
+    /// voxels' groups (per parallel chunk) and the representatives that leave, join or move,
+    /// with their blocks (block_order >> 3b).
+    struct Pass {
+        std::vector<Delta::Entry> entries;
+        std::vector<std::vector<Delta::Group>> group_chunks;
+        std::vector<RepresentativeMove> moves;
+        std::vector<std::uint64_t> move_blocks;
+        std::int64_t size_change = 0;
+    };
+    /// The word points of the changes (old and new words).
+    static std::size_t change_points(std::span<const InstanceChange> changes,
+                                     const InstanceSet& instances,
+                                     const Word* candidate);
+    /// How a delta is split into passes: the block orders that start passes 1.. (ascending;
+    /// none: one pass) and, when there are several, each change's least and greatest block
+    /// order, so that a pass visits only the changes that reach into it.
+    struct PassPlan {
+        std::vector<std::uint64_t> cuts;
+        std::vector<std::pair<std::uint64_t, std::uint64_t>> reach;
+        std::size_t passes() const { return cuts.size() + 1; }
+        std::uint64_t lo(std::size_t k) const { return k == 0 ? 0 : cuts[k - 1]; }
+        std::uint64_t hi(std::size_t k) const {
+            return k < cuts.size() ? cuts[k] : ~std::uint64_t{0};
+        }
+    };
+    PassPlan plan_passes(std::span<const InstanceChange> changes,
+                         const InstanceSet& instances,
+                         const Word* candidate,
+                         std::size_t points) const;
+    /// Pass k of `plan`.
+    Pass compute_pass(std::span<const InstanceChange> changes,
+                      const InstanceSet& instances,
+                      const Word* candidate,
+                      const PassPlan& plan,
+                      std::size_t k) const;
+    /// Commits one pass's groups; `moves` are its moves, in group order.
+    void apply_groups(std::span<const Delta::Entry> entries,
+                      const std::vector<std::vector<Delta::Group>>& group_chunks,
+                      std::span<const RepresentativeMove> moves);
+
     std::uint64_t block_order(std::uint64_t voxel) const;
     /// The inverse of block_order.
     std::uint64_t block_voxel(std::uint64_t order) const;
 
     double epsilon_ = 1.0;
     int block_bits_ = 0;  // blocks of 2^b ε-voxels per axis group the moves
-    VoxelMap index_;      // the occupied voxels only: a voxel that empties leaves it
+    std::size_t max_pass_entries_ = kDefaultPassEntries;
+    VoxelMap index_;  // the occupied voxels only: a voxel that empties leaves it
     std::vector<Voxel> voxels_;
     std::vector<std::uint32_t> free_slots_;  // slots of emptied voxels, reused by new ones
     std::size_t occupied_ = 0;               // M = |R̂|

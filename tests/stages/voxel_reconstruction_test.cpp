@@ -83,11 +83,17 @@ std::array<std::int64_t, 3> block_of(const Point3f& p) {
 // to the alphabet as accept does) applied one after the other: after each, the grid equals
 // reconstruct() of the changed model (an independent sort of all placed points), the delta's
 // moves turn the old R̂ into the new one, and a delta computed at 1 and 4 threads is the same.
+//
+// `passes`: a grid whose deltas of more than 50 word points are worked out in passes (most of
+// them here) follows the same changes beside it, and its deltas and grid are the same.
 TEST(VoxelReconstruction, DeltasFollowReconstructFromScratch) {
     for (bool own_poses : {false, true}) {
         Scene s = random_scene(own_poses ? 2 : 1, own_poses);
         std::mt19937 rng(7);
         VoxelReconstruction grid(kEps, 4 * kEps);
+        VoxelReconstruction passes(kEps, 4 * kEps, 50);
+        passes.rebuild(s.instances());
+        std::size_t deltas_in_passes = 0;
         const PointCloud reps = grid.rebuild(s.instances());
         const Reconstruction first = reconstruct(s.alphabet, s.model(), kEps);
         EXPECT_EQ(reps, first.points);
@@ -108,25 +114,41 @@ TEST(VoxelReconstruction, DeltasFollowReconstructFromScratch) {
                 changes.push_back({f, w == candidate_id + 1 ? kNoWord : w});
             }
             const Reconstruction before = grid.reconstruction();
-            VoxelReconstruction::Delta d, d4;
+            VoxelReconstruction::Delta d, d4, dp, dp4;
             tbb::task_arena one(1), four(4);
-            one.execute([&] { d = grid.compute_delta(changes, s.instances(), &candidate); });
-            four.execute([&] { d4 = grid.compute_delta(changes, s.instances(), &candidate); });
+            one.execute([&] {
+                d = grid.compute_delta(changes, s.instances(), &candidate);
+                dp = passes.compute_delta(changes, s.instances(), &candidate);
+            });
+            four.execute([&] {
+                d4 = grid.compute_delta(changes, s.instances(), &candidate);
+                dp4 = passes.compute_delta(changes, s.instances(), &candidate);
+            });
             EXPECT_EQ(grid.reconstruction().points, before.points);  // the grid is unchanged
-            ASSERT_EQ(d.moves().size(), d4.moves().size());
-            for (std::size_t k = 0; k < d.moves().size(); ++k) {
-                EXPECT_EQ(d.moves()[k].from, d4.moves()[k].from);
-                EXPECT_EQ(d.moves()[k].to, d4.moves()[k].to);
-                EXPECT_EQ(d.moves()[k].has_from, d4.moves()[k].has_from);
-                EXPECT_EQ(d.moves()[k].has_to, d4.moves()[k].has_to);
+            EXPECT_TRUE(d.kept());
+            deltas_in_passes += dp.kept() ? 0 : 1;
+            for (const VoxelReconstruction::Delta* other : {&d4, &dp, &dp4}) {
+                ASSERT_EQ(d.moves().size(), other->moves().size());
+                for (std::size_t k = 0; k < d.moves().size(); ++k) {
+                    EXPECT_EQ(d.moves()[k].from, other->moves()[k].from);
+                    EXPECT_EQ(d.moves()[k].to, other->moves()[k].to);
+                    EXPECT_EQ(d.moves()[k].has_from, other->moves()[k].has_from);
+                    EXPECT_EQ(d.moves()[k].has_to, other->moves()[k].has_to);
+                }
+                EXPECT_TRUE(std::ranges::equal(d.block_starts(), other->block_starts()));
+                EXPECT_EQ(d.size_change(), other->size_change());
             }
-            EXPECT_TRUE(std::ranges::equal(d.block_starts(), d4.block_starts()));
 
+            grid.apply(d, changes, s.instances(), &candidate);
+            // As the learner does: the candidate joins the alphabet before the commit.
             s.alphabet.words.push_back(candidate);
+            passes.apply(dp, changes, s.instances(), nullptr);
             for (const auto& c : changes) s.word[c.feature] = c.new_word;
             const Reconstruction ref = reconstruct(s.alphabet, s.model(), kEps);
-            grid.apply(d);
             const Reconstruction got = grid.reconstruction();
+            EXPECT_EQ(passes.reconstruction().points, ref.points) << "step " << step;
+            EXPECT_EQ(passes.reconstruction().word, ref.word) << "step " << step;
+            EXPECT_EQ(passes.size(), ref.points.size());
             EXPECT_EQ(got.points, ref.points) << "step " << step;
             EXPECT_EQ(got.word, ref.word) << "step " << step;
             EXPECT_EQ(grid.size(), ref.points.size());
@@ -171,6 +193,7 @@ TEST(VoxelReconstruction, DeltasFollowReconstructFromScratch) {
                 }
             }
         }
+        EXPECT_GE(deltas_in_passes, 8u);  // the bound of 50 points did split most deltas
         // A rebuild of the final model gives the same grid as the changes did.
         VoxelReconstruction fresh(kEps, 4 * kEps);
         fresh.rebuild(s.instances());
@@ -190,7 +213,8 @@ TEST(VoxelReconstruction, EmptiedVoxelsAreForgottenAndTheirSlotsReused) {
     std::vector<InstanceChange> remove_all;
     for (std::uint32_t f = 0; f < s.features.size(); ++f)
         if (s.word[f] != kNoWord) remove_all.push_back({f, kNoWord});
-    grid.apply(grid.compute_delta(remove_all, s.instances(), nullptr));
+    grid.apply(grid.compute_delta(remove_all, s.instances(), nullptr), remove_all, s.instances(),
+               nullptr);
     for (const auto& c : remove_all) s.word[c.feature] = kNoWord;
     EXPECT_EQ(grid.size(), 0u);
     EXPECT_TRUE(grid.reconstruction().points.empty());
@@ -202,7 +226,7 @@ TEST(VoxelReconstruction, EmptiedVoxelsAreForgottenAndTheirSlotsReused) {
                 back.push_back({f, round % 2 == 0 ? words[f] : kNoWord});
         std::shuffle(back.begin(), back.end(), rng);
         back.resize(back.size() / 2 + 1);
-        grid.apply(grid.compute_delta(back, s.instances(), nullptr));
+        grid.apply(grid.compute_delta(back, s.instances(), nullptr), back, s.instances(), nullptr);
         for (const auto& c : back) s.word[c.feature] = c.new_word;
         const Reconstruction ref = reconstruct(s.alphabet, s.model(), kEps);
         EXPECT_EQ(grid.reconstruction().points, ref.points) << "round " << round;
@@ -223,8 +247,22 @@ TEST(VoxelReconstruction, EmptyModelAndEmptyDelta) {
     EXPECT_TRUE(d.moves().empty());
     EXPECT_EQ(d.size_change(), 0);
     ASSERT_EQ(d.block_starts().size(), 1u);
-    grid.apply(d);
+    grid.apply(d, {}, s.instances(), nullptr);
     EXPECT_EQ(grid.size(), 0u);
+}
+
+// A delta committed with other changes than its own is refused, not half applied.
+TEST(VoxelReconstruction, ApplyRefusesAnotherDeltasChanges) {
+    Scene s = random_scene(4, false);
+    VoxelReconstruction grid(kEps, 4 * kEps, 10);
+    grid.rebuild(s.instances());
+    const std::vector<InstanceChange> changes{{0, kNoWord}, {1, kNoWord}};
+    const auto d = grid.compute_delta(changes, s.instances(), nullptr);
+    EXPECT_FALSE(d.kept());
+    const std::size_t before = grid.size();
+    EXPECT_THROW(grid.apply(d, std::span(changes).first(1), s.instances(), nullptr),
+                 std::logic_error);
+    EXPECT_EQ(grid.size(), before);
 }
 
 }  // namespace
