@@ -45,6 +45,25 @@ def timed(cmd, threads):
     return secs, rss, p.stdout
 
 
+def simulated(exe, cache, preset):
+    """The cached input of a simulated preset, simulated first if it is not there yet."""
+    path = os.path.join(cache, preset + ".h5")
+    if not os.path.exists(path):
+        log(f"simulating {preset} …")
+        subprocess.run([exe, "--quiet", "simulate", "--preset", preset, "--out", path], check=True)
+    return path
+
+
+def measured(exe, src, coded, nbytes, set_args, tmp):
+    """`recur3d measure` of the decoded `coded` against `src`: its JSON (rate, inliers, …)."""
+    dec = os.path.join(tmp, "x.h5")
+    subprocess.run([exe, "--quiet", "decompress", coded, "--out", dec], check=True)
+    return json.loads(subprocess.run(
+        [exe, "--quiet", "measure", "--input", src, "--decoded", dec, "--bytes", str(nbytes),
+         "--json"] + set_args,
+        check=True, capture_output=True, text=True).stdout)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--recur3d", default=os.path.join(ROOT, "build", "recur3d"))
@@ -57,10 +76,7 @@ def main():
     os.makedirs(a.cache, exist_ok=True)
     presets = ["corridor_31", "campus_360"] + ([] if a.skip_building else ["building_100"])
     for p in presets:
-        path = os.path.join(a.cache, p + ".h5")
-        if not os.path.exists(path):
-            log(f"simulating {p} …")
-            subprocess.run([exe, "--quiet", "simulate", "--preset", p, "--out", path], check=True)
+        simulated(exe, a.cache, p)
 
     cases = []  # (name, input, threads, extra --set)
     for p in ["corridor_31", "campus_360"]:
@@ -84,12 +100,7 @@ def main():
                 walls.append(w)
                 rsss.append(rss)
                 info = json.loads(stdout)
-            dec = os.path.join(tmp, "x.h5")
-            subprocess.run([exe, "--quiet", "decompress", out, "--out", dec], check=True)
-            m = json.loads(subprocess.run(
-                [exe, "--quiet", "measure", "--input", src, "--decoded", dec, "--bytes",
-                 str(info["bytes"]), "--json"] + set_args,
-                check=True, capture_output=True, text=True).stdout)
+            m = measured(exe, src, out, info["bytes"], set_args, tmp)
             rows.append({
                 "case": name, "threads": threads, "points": info["points"],
                 "wall_s_median": statistics.median(walls), "wall_s_runs": walls,

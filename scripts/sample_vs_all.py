@@ -25,7 +25,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_large import ROOT, log, timed  # noqa: E402
+from bench_large import ROOT, log, measured, simulated, timed  # noqa: E402
 
 SETTINGS = ["codec.words=learn", "features.delta_m=0.25", "learning.max_candidates=40",
             "words.max_points=1024"]
@@ -43,11 +43,7 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for preset in ["corridor_31", "campus_360"]:
-            src = os.path.join(a.cache, preset + ".h5")
-            if not os.path.exists(src):
-                log(f"simulating {preset} …")
-                subprocess.run([exe, "--quiet", "simulate", "--preset", preset, "--out", src],
-                               check=True)
+            src = simulated(exe, a.cache, preset)
             for learned_on, extra in [("sample", []), ("everything", ["codec.learn_sample_points=0"])]:
                 sets = [x for s in SETTINGS + extra for x in ("--set", s)]
                 out = os.path.join(tmp, f"{preset}_{learned_on}.r3d")
@@ -55,12 +51,7 @@ def main():
                 wall, rss, stdout = timed([exe, "--quiet", "compress", "--input", src, "--out",
                                            out, "--json"] + sets, a.threads)
                 info = json.loads(stdout)
-                dec = os.path.join(tmp, "x.h5")
-                subprocess.run([exe, "--quiet", "decompress", out, "--out", dec], check=True)
-                m = json.loads(subprocess.run(
-                    [exe, "--quiet", "measure", "--input", src, "--decoded", dec, "--bytes",
-                     str(info["bytes"]), "--json"] + sets,
-                    check=True, capture_output=True, text=True).stdout)
+                m = measured(exe, src, out, info["bytes"], sets, tmp)
                 rows.append({
                     "preset": preset, "learned_on": learned_on, "points": info["points"],
                     "wall_s": wall, "peak_rss_mib": rss / 2**20, "bytes": info["bytes"],
