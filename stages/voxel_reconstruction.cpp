@@ -156,15 +156,15 @@ VoxelReconstruction::PassPlan VoxelReconstruction::plan_passes(
         [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t c = r.begin(); c != r.end(); ++c) {
                 const Eigen::Isometry3d& T = instances.pose(changes[c].feature);
-                auto& [least, greatest] = plan.reach[c];
+                auto& reach = plan.reach[c];  // (least, greatest)
                 std::size_t e = offset[c];
                 for_each_changed_word(
                     changes[c], instances, candidate, [&](std::uint32_t, const Word& w, bool) {
                         for (std::size_t p = 0; p < w.points.size(); ++p, ++e) {
                             const std::uint64_t order =
                                 block_order(voxel_key(place(T, w.points[p]), epsilon_));
-                            least = std::min(least, order);
-                            greatest = std::max(greatest, order);
+                            reach.first = std::min(reach.first, order);
+                            reach.second = std::max(reach.second, order);
                             if (e % step == 0) sample[e / step] = order;
                         }
                     });
