@@ -349,7 +349,8 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
     const Word* candidate) const {
     Delta delta;
     delta.points_ = change_points(changes, instances, candidate);
-    const PassPlan plan = plan_passes(changes, instances, candidate, delta.points_);
+    delta.plan_ = plan_passes(changes, instances, candidate, delta.points_);
+    const PassPlan& plan = delta.plan_;
     delta.kept_ = plan.passes() == 1;
     // The moves of one block are contiguous (the sort order, and the passes cover ascending
     // ranges of it), so the blocks are the runs of equal block over all passes.
@@ -386,10 +387,10 @@ void VoxelReconstruction::apply(const Delta& delta,
         apply_groups(delta.entries_, delta.group_chunks_, delta.moves_);
     } else {
         // Pass by pass, each committed before the next is worked out: the passes' voxels are
-        // disjoint, so a pass reads nothing that an earlier one changed.
-        const PassPlan plan = plan_passes(changes, instances, candidate, delta.points_);
-        for (std::size_t k = 0; k < plan.passes(); ++k) {
-            const Pass pass = compute_pass(changes, instances, candidate, plan, k);
+        // disjoint, so a pass reads nothing that an earlier one changed. The plan is the
+        // delta's: it depends on where the changes place their points, not on the grid.
+        for (std::size_t k = 0; k < delta.plan_.passes(); ++k) {
+            const Pass pass = compute_pass(changes, instances, candidate, delta.plan_, k);
             apply_groups(pass.entries, pass.group_chunks, pass.moves);
         }
     }

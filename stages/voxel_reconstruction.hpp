@@ -44,6 +44,20 @@ struct InstanceSet {
 /// representatives and the representatives that move) without changing the grid; apply commits
 /// it. Knows nothing about the likelihood: the moves are its output.
 class VoxelReconstruction {
+private:
+    /// How a delta is split into passes: the block orders that start passes 1.. (ascending;
+    /// none: one pass) and, when there are several, each change's least and greatest block
+    /// order, so that a pass visits only the changes that reach into it.
+    struct PassPlan {
+        std::vector<std::uint64_t> cuts;
+        std::vector<std::pair<std::uint64_t, std::uint64_t>> reach;
+        std::size_t passes() const { return cuts.size() + 1; }
+        std::uint64_t lo(std::size_t k) const { return k == 0 ? 0 : cuts[k - 1]; }
+        std::uint64_t hi(std::size_t k) const {
+            return k < cuts.size() ? cuts[k] : ~std::uint64_t{0};
+        }
+    };
+
 public:
     /// An empty grid of voxel size epsilon_m (metres, > 0). Moved representatives are reported
     /// in blocks of 2^b × 2^b × 2^b voxels, b the largest in 0..8 with 2^b·ε ≤ max_block_m (one
@@ -103,6 +117,7 @@ public:
         std::vector<std::size_t> block_starts_{0};
         std::int64_t size_change_ = 0;
         std::size_t points_ = 0;  // the word points of the changes: apply checks its arguments
+        PassPlan plan_;           // its passes: one (kept) or several, which apply works out again
         bool kept_ = true;
     };
 
@@ -175,18 +190,6 @@ private:
     static std::size_t change_points(std::span<const InstanceChange> changes,
                                      const InstanceSet& instances,
                                      const Word* candidate);
-    /// How a delta is split into passes: the block orders that start passes 1.. (ascending;
-    /// none: one pass) and, when there are several, each change's least and greatest block
-    /// order, so that a pass visits only the changes that reach into it.
-    struct PassPlan {
-        std::vector<std::uint64_t> cuts;
-        std::vector<std::pair<std::uint64_t, std::uint64_t>> reach;
-        std::size_t passes() const { return cuts.size() + 1; }
-        std::uint64_t lo(std::size_t k) const { return k == 0 ? 0 : cuts[k - 1]; }
-        std::uint64_t hi(std::size_t k) const {
-            return k < cuts.size() ? cuts[k] : ~std::uint64_t{0};
-        }
-    };
     PassPlan plan_passes(std::span<const InstanceChange> changes,
                          const InstanceSet& instances,
                          const Word* candidate,
