@@ -125,6 +125,34 @@ std::uint64_t VoxelReconstruction::block_voxel(std::uint64_t order) const {
     return (x << (2 * kCellAxisBits)) | (y << kCellAxisBits) | z;
 }
 
+std::span<const std::uint64_t> VoxelReconstruction::keys(const Voxel& v) const {
+    if (v.shared != kNoWord) return shared_keys_[v.shared];
+    if (v.word == kNoWord) return {};
+    return {&v.key, 1};
+}
+
+void VoxelReconstruction::set_keys(Voxel& v, std::span<const std::uint64_t> keys) {
+    if (keys.size() >= 2) {
+        if (v.shared == kNoWord) {
+            if (free_shared_.empty()) {
+                v.shared = static_cast<std::uint32_t>(shared_keys_.size());
+                shared_keys_.emplace_back();
+            } else {
+                v.shared = free_shared_.back();
+                free_shared_.pop_back();
+            }
+        }
+        shared_keys_[v.shared].assign(keys.begin(), keys.end());
+        return;
+    }
+    if (v.shared != kNoWord) {  // the list is freed, not kept for reuse with its capacity
+        std::vector<std::uint64_t>().swap(shared_keys_[v.shared]);
+        free_shared_.push_back(v.shared);
+        v.shared = kNoWord;
+    }
+    v.key = keys.empty() ? 0 : keys.front();
+}
+
 std::size_t VoxelReconstruction::change_points(std::span<const InstanceChange> changes,
                                                const InstanceSet& instances,
                                                const Word* candidate) {
@@ -257,7 +285,6 @@ VoxelReconstruction::Pass VoxelReconstruction::compute_pass(std::span<const Inst
     std::vector<std::vector<Moved>> chunk_moved(n_chunks);
     std::vector<std::int64_t> chunk_dm(n_chunks, 0);
     tbb::parallel_for(std::size_t{0}, n_chunks, [&](std::size_t ci) {
-        const std::vector<std::uint64_t> no_keys;
         auto& groups = chunk_groups[ci];
         auto& moved = chunk_moved[ci];
         for (std::size_t b = cuts[ci]; b < cuts[ci + 1];) {
@@ -273,7 +300,8 @@ VoxelReconstruction::Pass VoxelReconstruction::compute_pass(std::span<const Inst
                 std::uint32_t rep_word = kNoWord;  // stays kNoWord without a representative
             } g;
             const Voxel* vox = slot != kNoWord ? &voxels_[slot] : nullptr;
-            const std::vector<std::uint64_t>& old_keys = vox != nullptr ? vox->keys : no_keys;
+            const std::span<const std::uint64_t> old_keys =
+                vox != nullptr ? keys(*vox) : std::span<const std::uint64_t>{};
             // The first old key that is not removed (both lists ascending).
             std::size_t oi = 0;
             std::size_t ri = b;
@@ -400,7 +428,8 @@ void VoxelReconstruction::apply(const Delta& delta,
 void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
                                        const std::vector<std::vector<Delta::Group>>& group_chunks,
                                        std::span<const RepresentativeMove> moves) {
-    std::size_t next_move = 0;  // the moves are in group order, one for each changed group
+    std::size_t next_move = 0;        // the moves are in group order, one for each changed group
+    std::vector<std::uint64_t> kept;  // one voxel's new contributors, reused
     for (const std::vector<Delta::Group>& chunk : group_chunks)
         for (const Delta::Group& g : chunk) {
             std::uint32_t slot = g.slot;
@@ -418,8 +447,9 @@ void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
             Voxel& v = voxels_[slot];
             const std::size_t mid = g.begin + g.removed;
             const std::size_t end = mid + g.added;
-            if (v.keys.size() == g.removed && g.added == 0) {  // the voxel empties
-                std::vector<std::uint64_t>().swap(v.keys);
+            const std::span<const std::uint64_t> old_keys = keys(v);
+            if (old_keys.size() == g.removed && g.added == 0) {  // the voxel empties
+                set_keys(v, {});
                 v.rep = Point3f::Zero();
                 v.word = kNoWord;
                 if (g.changed) ++next_move;
@@ -427,10 +457,9 @@ void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
                 free_slots_.push_back(slot);
                 continue;
             }
-            std::vector<std::uint64_t> kept;
-            kept.reserve(v.keys.size() - g.removed + g.added);  // the removed keys are its keys
+            kept.clear();
             std::size_t ri = g.begin;
-            for (std::uint64_t k : v.keys) {  // old keys minus the removed ones (both ascending)
+            for (std::uint64_t k : old_keys) {  // old keys minus the removed ones (both ascending)
                 while (ri < mid && entries[ri].key < k) ++ri;
                 if (ri < mid && entries[ri].key == k) {
                     ++ri;
@@ -442,7 +471,7 @@ void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
             for (std::size_t a = mid; a < end; ++a) kept.push_back(entries[a].key);
             std::inplace_merge(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(n_kept),
                                kept.end());
-            v.keys = std::move(kept);
+            set_keys(v, kept);
             if (g.changed) v.rep = moves[next_move++].to;
             v.word = g.rep_word;
         }
@@ -469,16 +498,21 @@ PointCloud VoxelReconstruction::rebuild(const InstanceSet& instances) {
     index_.clear();
     voxels_.clear();
     free_slots_.clear();
+    shared_keys_.clear();
+    free_shared_.clear();
     PointCloud reps;
+    std::vector<std::uint64_t> contributors;
     for (std::size_t b = 0; b < items.size();) {
         Voxel v;
         std::size_t e = b;
+        contributors.clear();
         while (e < items.size() && items[e].voxel == items[b].voxel)
-            v.keys.push_back(items[e++].key);
-        const std::uint32_t f = key_feature(v.keys.front());
+            contributors.push_back(items[e++].key);
+        set_keys(v, contributors);
+        const std::uint32_t f = key_feature(contributors.front());
         v.word = instances.word[f];
         v.rep = place(instances.pose(f),
-                      instances.alphabet.words[v.word].points[key_point(v.keys.front())]);
+                      instances.alphabet.words[v.word].points[key_point(contributors.front())]);
         reps.push_back(v.rep);
         index_.insert(items[b].voxel, static_cast<std::uint32_t>(voxels_.size()));
         voxels_.push_back(std::move(v));
@@ -492,7 +526,7 @@ Reconstruction VoxelReconstruction::reconstruction() const {
     std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
     order.reserve(occupied_);
     index_.for_each([&](std::uint64_t key, std::uint32_t slot) {
-        if (!voxels_[slot].keys.empty()) order.emplace_back(key, slot);
+        if (voxels_[slot].word != kNoWord) order.emplace_back(key, slot);
     });
     std::sort(order.begin(), order.end());
     Reconstruction r;

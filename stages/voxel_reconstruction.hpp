@@ -150,11 +150,20 @@ public:
     Reconstruction reconstruction() const;
 
 private:
+    /// An occupied voxel's contributors are one key, kept inline, or (a voxel that several word
+    /// points share) a list in shared_keys_: most voxels hold one point when ε is below the
+    /// words' spacing, and a vector each cost them 24 bytes and a heap block.
     struct Voxel {
-        std::vector<std::uint64_t> keys;  // contributors, ascending; front() is the representative
-        Point3f rep = Point3f::Zero();
-        std::uint32_t word = kNoWord;
+        std::uint64_t key = 0;           // the only contributor, if shared == kNoWord
+        Point3f rep = Point3f::Zero();   // the representative: the smallest key's point
+        std::uint32_t word = kNoWord;    // the representative's word; kNoWord: the voxel is empty
+        std::uint32_t shared = kNoWord;  // else the contributors are shared_keys_[shared]
     };
+    static_assert(sizeof(Voxel) == 32);
+    /// The contributors of v, ascending; front() is the representative's.
+    std::span<const std::uint64_t> keys(const Voxel& v) const;
+    /// Makes `keys` (ascending) the contributors of v; none empties it.
+    void set_keys(Voxel& v, std::span<const std::uint64_t> keys);
     /// Open-addressing voxel key → slot map (std::unordered_map was a third of compute_delta).
     class VoxelMap {
     public:
@@ -215,7 +224,9 @@ private:
     VoxelMap index_;  // the occupied voxels only: a voxel that empties leaves it
     std::vector<Voxel> voxels_;
     std::vector<std::uint32_t> free_slots_;  // slots of emptied voxels, reused by new ones
-    std::size_t occupied_ = 0;               // M = |R̂|
+    std::vector<std::vector<std::uint64_t>> shared_keys_;  // the lists of shared voxels
+    std::vector<std::uint32_t> free_shared_;               // unused lists, reused first
+    std::size_t occupied_ = 0;                             // M = |R̂|
 };
 
 }  // namespace recur3d
