@@ -203,7 +203,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              double alpha_rad,
                              const ResidualConfig& config,
                              ResidualReport* report,
-                             PointCloud* decoded) {
+                             PointCloud* decoded,
+                             double give_up_bits) {
     if (covered.size() != world_points.size() || sigmas.size() != world_points.size())
         throw std::invalid_argument("encode_residual: covered and sigmas must match the points");
     ResidualReport rep;
@@ -265,6 +266,18 @@ ResidualScan encode_residual(const PointCloud& world_points,
     for (std::size_t a = 0; a < af.size(); ++a)
         if (options[a].meets && (best == af.size() || options[a].bits < options[best].bits))
             best = a;
+
+    if (best != af.size()) {
+        rep.price_bits = options[best].bits;
+        if (options[best].bits >= give_up_bits) {
+            rep.given_up = true;
+            rep.angle_factor = af[best];
+            rep.range_factor = rf[options[best].range_index];
+            if (report != nullptr) *report = rep;
+            if (decoded != nullptr) decoded->clear();
+            return out;
+        }
+    }
 
     // The exact count on the decoded positions decides; a borderline estimate steps finer.
     std::size_t a = best == af.size() ? 0 : best;

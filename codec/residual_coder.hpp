@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -72,6 +73,8 @@ struct ResidualReport {
     double angle_factor = 0.0;        ///< chosen steps, multiples of α and tan(α/2)
     double range_factor = 0.0;
     bool target_met = false;  ///< false: even the finest grid missed the target
+    double price_bits = 0.0;  ///< the coder's count of the grid the estimate chose (0: none met)
+    bool given_up = false;    ///< that price reached give_up_bits: nothing was coded
 };
 
 /// Codes the points of one scan whose `covered` flag is 0, choosing the coarsest grid (least
@@ -80,6 +83,11 @@ struct ResidualReport {
 /// `world_points`, `alpha_rad` the α that σ uses. Deterministic whatever the thread count.
 /// If `decoded` is given, it receives the points decode_residual will give (the chosen cells'
 /// positions, in cell order), so that an encoder need not decode what it has just coded.
+/// A caller that only wants the residual if it is cheaper than something else gives
+/// `give_up_bits`: when the grid the inlier estimate chooses is priced (the coder's own count
+/// over all cells) at least that, the scan is not coded (an empty result, report->given_up).
+/// The coded bands take at least that count (their models restart), so a residual given up
+/// would not have been cheaper, unless the exact inlier count had stepped to a finer grid.
 ResidualScan encode_residual(const PointCloud& world_points,
                              std::span<const std::uint8_t> covered,
                              std::span<const double> sigmas,
@@ -87,7 +95,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              double alpha_rad,
                              const ResidualConfig& config,
                              ResidualReport* report = nullptr,
-                             PointCloud* decoded = nullptr);
+                             PointCloud* decoded = nullptr,
+                             double give_up_bits = std::numeric_limits<double>::infinity());
 
 /// The decoded points of a coded residual, bands in parallel, in cell order. Throws
 /// std::runtime_error naming the band if a stream is inconsistent.

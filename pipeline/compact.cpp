@@ -7,6 +7,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -365,7 +366,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           double lambda,
                           const CodecConfig& config,
                           const codec::DecodedAlphabet* alphabet,
-                          std::span<const Instance> instances) {
+                          std::span<const Instance> instances,
+                          std::optional<std::size_t> beat_bytes) {
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("code_scan_alone: one σ per point expected");
     CodedScan c;
@@ -387,8 +389,12 @@ CodedScan code_scan_alone(const Scan& scan,
         c.report.covered_by_instances =
             static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
     }
-    c.residual = codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor,
-                                        alpha_rad, config.residual, &c.report.residual, nullptr);
+    const double give_up_bits = beat_bytes ? 8.0 * (static_cast<double>(*beat_bytes) -
+                                                    static_cast<double>(c.instances.bytes.size()))
+                                           : std::numeric_limits<double>::infinity();
+    c.residual =
+        codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor, alpha_rad,
+                               config.residual, &c.report.residual, nullptr, give_up_bits);
     c.report.residual_bytes = c.residual.bytes();
     return c;
 }

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -126,14 +127,18 @@ struct CodedScan {
     CompactScanReport report;
 };
 /// `alphabet`: the words as the decoder sees them (CompactEncoder::alphabet()), needed when
-/// `instances` is not empty.
+/// `instances` is not empty. `beat_bytes`: a caller that keeps the result only if its instances
+/// and residual take fewer bytes than that (compress --alphabet against the direct coding) gives
+/// it, and the residual is then not coded when its price shows that it cannot
+/// (report.residual.given_up; codec::encode_residual's give_up_bits).
 CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
                           double lambda,
                           const CodecConfig& config,
                           const codec::DecodedAlphabet* alphabet = nullptr,
-                          std::span<const Instance> instances = {});
+                          std::span<const Instance> instances = {},
+                          std::optional<std::size_t> beat_bytes = std::nullopt);
 
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);

@@ -102,6 +102,8 @@ std::vector<double> steps_near(const std::vector<double>& steps, double chosen) 
 // (instances and residual against the direct residual: the holes instances leave in the
 // residual's grid can cost more than they save); nullopt otherwise. Rate control tries the
 // angular steps next to the direct coding's choice, all of them only if those miss the target.
+// A residual priced at what cannot beat the direct coding is not coded (encode_residual's
+// give_up_bits): on the real scans no instance set pays.
 std::optional<CodedScan> code_if_smaller(const Scan& scan,
                                          std::span<const double> sigmas,
                                          double sigma_alpha,
@@ -113,11 +115,23 @@ std::optional<CodedScan> code_if_smaller(const Scan& scan,
     CodecConfig near = codec;
     near.residual.angle_factors =
         steps_near(codec.residual.angle_factors, direct.report.residual.angle_factor);
+    // A residual whose price shows that it cannot beat the direct coding is not coded.
+    const std::size_t beat = direct.residual.bytes();
     CodedScan coded =
-        code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances);
-    if (!coded.report.residual.target_met &&
+        code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances, beat);
+    if (!coded.report.residual.given_up && !coded.report.residual.target_met &&
         near.residual.angle_factors != codec.residual.angle_factors)
-        coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances);
+        coded =
+            code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances, beat);
+    if (coded.report.residual.given_up) {
+        spdlog::debug(
+            "scan {}: {} instances {} B + residual priced at {:.0f} B (steps {}·α, {}·tan(α/2)) "
+            "against direct {} B: not coded",
+            scan.name, instances.size(), coded.instances.bytes.size(),
+            coded.report.residual.price_bits / 8.0, coded.report.residual.angle_factor,
+            coded.report.residual.range_factor, beat);
+        return std::nullopt;
+    }
     const std::size_t with = coded.instances.bytes.size() + coded.residual.bytes();
     spdlog::debug(
         "scan {}: {} instances {} B + residual {} B ({} points, steps {}·α, {}·tan(α/2)) "

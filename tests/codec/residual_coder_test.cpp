@@ -116,6 +116,61 @@ TEST(ResidualCoder, CellsEqualQuantizeScanAndInliersEqualABruteForceCount) {
     }
 }
 
+// The price the report gives is the coder's own count of the cells the estimate chose (here from
+// quantize_scan, independently of the rate control), the coded bands take at least that many
+// bits, and a residual is given up exactly when that price reaches give_up_bits: at each angular
+// step alone and at all of them, with a quarter of the points covered.
+TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
+    std::mt19937 rng(17);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.pretranslate(Eigen::Vector3d(-2.0, 1.0, 0.3));
+    const double alpha = 0.012;
+    const PointCloud pts = room(T, alpha, rng);
+    std::vector<double> sigma(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        sigma[i] = 1.5 * std::tan(0.5 * alpha) *
+                   std::max((pts[i].cast<double>() - T.translation()).norm(), 1e-3);
+    std::vector<std::uint8_t> covered(pts.size(), 0);
+    PointCloud todo;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        covered[i] = i % 4 == 0 ? 1 : 0;
+        if (!covered[i]) todo.push_back(pts[i]);
+    }
+    ResidualConfig all;
+    all.band_cells = 1024;
+    std::vector<ResidualConfig> configs{all};
+    for (double f : all.angle_factors) {
+        ResidualConfig one = all;
+        one.angle_factors = {f};
+        configs.push_back(one);
+    }
+    std::size_t counted = 0;
+    for (const ResidualConfig& config : configs) {
+        SCOPED_TRACE(config.angle_factors.size() == 1 ? config.angle_factors.front() : 0.0);
+        ResidualReport rep;
+        const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config, &rep);
+        ASSERT_GT(rep.price_bits, 0.0);
+        EXPECT_FALSE(rep.given_up);
+        EXPECT_LE(rep.price_bits, 8.0 * static_cast<double>(coded.bytes()));
+        // Where the exact count kept the estimate's grid, the price is that grid's count.
+        const auto counts = [&](const SphericalGrid& g) {
+            return cells_cost_bits(quantize_scan(todo, T, g).cells, g);
+        };
+        if (rep.price_bits == counts(coded.grid)) ++counted;
+        ResidualReport at, above;
+        const ResidualScan none =
+            encode_residual(pts, covered, sigma, T, alpha, config, &at, nullptr, rep.price_bits);
+        EXPECT_TRUE(at.given_up);
+        EXPECT_TRUE(none.bands.empty());
+        EXPECT_EQ(at.price_bits, rep.price_bits);
+        const ResidualScan again = encode_residual(pts, covered, sigma, T, alpha, config, &above,
+                                                   nullptr, std::nextafter(rep.price_bits, 1e300));
+        EXPECT_FALSE(above.given_up);
+        EXPECT_EQ(again.bytes(), coded.bytes());
+    }
+    EXPECT_GE(counted, configs.size() / 2);
+}
+
 TEST(ResidualCoder, SameBytesWhateverTheThreadCount) {
     std::mt19937 rng(5);
     const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -122,8 +122,29 @@ TEST(Compact, ScansWithInstancesCodedAloneEqualTheEncodersOwn) {
         with_instances += !mine.empty();
         const auto sig = std::span<const double>(p.sigmas).subspan(offset, scan.points.size());
         direct.add_scan(scan, sig, p.alpha[s], 1.0, mine);
-        alone.add_coded_scan(
-            code_scan_alone(scan, sig, p.alpha[s], 1.0, config, &alone.alphabet(), mine));
+        CodedScan coded =
+            code_scan_alone(scan, sig, p.alpha[s], 1.0, config, &alone.alphabet(), mine);
+        if (!mine.empty()) {
+            // Asked to beat the instances and the residual's price (whole bytes, rounded
+            // down), the scan is given up; asked to beat one byte more, it is coded as without
+            // the bound. The price is at most the coded residual.
+            const double price = coded.report.residual.price_bits;
+            EXPECT_GT(price, 0.0);
+            EXPECT_LE(price, 8.0 * static_cast<double>(coded.residual.bytes()));
+            const std::size_t at_price =
+                coded.instances.bytes.size() + static_cast<std::size_t>(std::floor(price / 8.0));
+            const CodedScan at = code_scan_alone(scan, sig, p.alpha[s], 1.0, config,
+                                                 &alone.alphabet(), mine, at_price);
+            EXPECT_TRUE(at.report.residual.given_up);
+            EXPECT_EQ(at.instances.bytes, coded.instances.bytes);
+            const CodedScan above = code_scan_alone(scan, sig, p.alpha[s], 1.0, config,
+                                                    &alone.alphabet(), mine, at_price + 1);
+            EXPECT_FALSE(above.report.residual.given_up);
+            EXPECT_EQ(above.residual.bands.size(), coded.residual.bands.size());
+            for (std::size_t b = 0; b < coded.residual.bands.size(); ++b)
+                EXPECT_EQ(above.residual.bands[b].bytes, coded.residual.bands[b].bytes);
+        }
+        alone.add_coded_scan(std::move(coded));
         EXPECT_EQ(direct.so_far().scans.back().covered_by_instances,
                   alone.so_far().scans.back().covered_by_instances);
         offset += scan.points.size();
