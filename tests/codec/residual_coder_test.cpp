@@ -73,6 +73,15 @@ PointCloud room(const Eigen::Isometry3d& T, double alpha, std::mt19937& rng) {
     return pts;
 }
 
+// σ_i = 1.5·tan(α/2)·range_i, the range from the sensor of pose T.
+std::vector<double> sigmas_of(const PointCloud& pts, const Eigen::Isometry3d& T, double alpha) {
+    std::vector<double> sigma(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        sigma[i] = 1.5 * std::tan(0.5 * alpha) *
+                   std::max((pts[i].cast<double>() - T.translation()).norm(), 1e-3);
+    return sigma;
+}
+
 TEST(ResidualCoder, CellsEqualQuantizeScanAndInliersEqualABruteForceCount) {
     std::mt19937 rng(11);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -80,10 +89,7 @@ TEST(ResidualCoder, CellsEqualQuantizeScanAndInliersEqualABruteForceCount) {
     T.pretranslate(Eigen::Vector3d(12.0, -3.0, 0.8));
     const double alpha = 0.012;
     const PointCloud pts = room(T, alpha, rng);
-    std::vector<double> sigma(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i)
-        sigma[i] = 1.5 * std::tan(0.5 * alpha) *
-                   std::max((pts[i].cast<double>() - T.translation()).norm(), 1e-3);
+    const std::vector<double> sigma = sigmas_of(pts, T, alpha);
     for (double target : {0.6, 0.9, 0.99}) {
         ResidualConfig config;
         config.target_inliers = target;
@@ -126,10 +132,7 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
     T.pretranslate(Eigen::Vector3d(-2.0, 1.0, 0.3));
     const double alpha = 0.012;
     const PointCloud pts = room(T, alpha, rng);
-    std::vector<double> sigma(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i)
-        sigma[i] = 1.5 * std::tan(0.5 * alpha) *
-                   std::max((pts[i].cast<double>() - T.translation()).norm(), 1e-3);
+    const std::vector<double> sigma = sigmas_of(pts, T, alpha);
     std::vector<std::uint8_t> covered(pts.size(), 0);
     PointCloud todo;
     for (std::size_t i = 0; i < pts.size(); ++i) {
