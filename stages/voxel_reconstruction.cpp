@@ -23,6 +23,18 @@ const Word& word_of(const InstanceSet& instances, std::uint32_t id, const Word* 
     return id < instances.alphabet.words.size() ? instances.alphabet.words[id] : *candidate;
 }
 
+// A slot of `pool` for a new element: the last freed one, or a new one at the end.
+template <class T>
+std::uint32_t take_slot(std::vector<T>& pool, std::vector<std::uint32_t>& free) {
+    if (free.empty()) {
+        pool.emplace_back();
+        return static_cast<std::uint32_t>(pool.size() - 1);
+    }
+    const std::uint32_t slot = free.back();
+    free.pop_back();
+    return slot;
+}
+
 // The words a change moves points of, in the order their points are emitted: the old word's
 // (leaving), then the new word's (joining): f(word id, word, add).
 template <class F>
@@ -134,13 +146,7 @@ std::span<const std::uint64_t> VoxelReconstruction::keys(const Voxel& v) const {
 void VoxelReconstruction::set_keys(Voxel& v, std::span<const std::uint64_t> keys) {
     if (keys.size() >= 2) {
         if (v.shared == kNoWord) {
-            if (free_shared_.empty()) {
-                v.shared = static_cast<std::uint32_t>(shared_keys_.size());
-                shared_keys_.emplace_back();
-            } else {
-                v.shared = free_shared_.back();
-                free_shared_.pop_back();
-            }
+            v.shared = take_slot(shared_keys_, free_shared_);
         }
         shared_keys_[v.shared].assign(keys.begin(), keys.end());
         return;
@@ -379,13 +385,12 @@ VoxelReconstruction::Delta VoxelReconstruction::compute_delta(
     delta.points_ = change_points(changes, instances, candidate);
     delta.plan_ = plan_passes(changes, instances, candidate, delta.points_);
     const PassPlan& plan = delta.plan_;
-    delta.kept_ = plan.passes() == 1;
     // The moves of one block are contiguous (the sort order, and the passes cover ascending
     // ranges of it), so the blocks are the runs of equal block over all passes.
     std::uint64_t last_block = 0;
     for (std::size_t k = 0; k < plan.passes(); ++k) {
         Pass pass = compute_pass(changes, instances, candidate, plan, k);
-        if (delta.kept_) {
+        if (delta.kept()) {
             delta.moves_ = std::move(pass.moves);
             delta.entries_ = std::move(pass.entries);
             delta.group_chunks_ = std::move(pass.group_chunks);
@@ -411,7 +416,7 @@ void VoxelReconstruction::apply(const Delta& delta,
     if (change_points(changes, instances, candidate) != delta.points_)
         throw std::logic_error(
             "VoxelReconstruction::apply: the changes are not those of the delta");
-    if (delta.kept_) {
+    if (delta.kept()) {
         apply_groups(delta.entries_, delta.group_chunks_, delta.moves_);
     } else {
         // Pass by pass, each committed before the next is worked out: the passes' voxels are
@@ -435,13 +440,7 @@ void VoxelReconstruction::apply_groups(std::span<const Delta::Entry> entries,
             std::uint32_t slot = g.slot;
             const auto voxel = [&] { return block_voxel(entries[g.begin].order); };
             if (slot == kNoWord) {
-                if (free_slots_.empty()) {
-                    slot = static_cast<std::uint32_t>(voxels_.size());
-                    voxels_.emplace_back();
-                } else {
-                    slot = free_slots_.back();
-                    free_slots_.pop_back();
-                }
+                slot = take_slot(voxels_, free_slots_);
                 index_.insert(voxel(), slot);
             }
             Voxel& v = voxels_[slot];

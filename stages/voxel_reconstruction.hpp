@@ -84,7 +84,7 @@ public:
         std::int64_t size_change() const { return size_change_; }
         /// Whether the delta keeps the word points it moves (it was worked out in one pass);
         /// otherwise apply works them out again, pass by pass.
-        bool kept() const { return kept_; }
+        bool kept() const { return plan_.passes() == 1; }
 
     private:
         friend class VoxelReconstruction;
@@ -118,7 +118,6 @@ public:
         std::int64_t size_change_ = 0;
         std::size_t points_ = 0;  // the word points of the changes: apply checks its arguments
         PassPlan plan_;           // its passes: one (kept) or several, which apply works out again
-        bool kept_ = true;
     };
 
     /// The delta of `changes` (distinct features) applied to `instances`, the model the grid
