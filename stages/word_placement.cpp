@@ -72,23 +72,82 @@ SphericalBuckets::SphericalBuckets(const Scan& scan, std::span<const double> sig
         ++begin_[cell[i] + 1];
     }
     for (std::size_t c = 0; c < cells; ++c) begin_[c + 1] += begin_[c];
-    index_.resize(begin_[cells]);
+    entries_.resize(begin_[cells]);
     std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
     for (std::size_t i = 0; i < n; ++i)  // in point order within a cell
-        if (seen[i]) index_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+        if (seen[i])
+            entries_[fill[cell[i]]++] = {scan.points[i], static_cast<std::uint32_t>(i), sigmas[i]};
 }
 
-bool SphericalBuckets::cell_of(const Eigen::Vector3d& s, int& row, int& col, double& elev) const {
-    const double range = s.norm();
-    if (!(range > 0.0) || !std::isfinite(range)) return false;
-    elev = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+bool SphericalBuckets::cell_of(const Eigen::Vector3d& s, Polar& at) const {
+    at.range = s.norm();
+    if (!(at.range > 0.0) || !std::isfinite(at.range)) return false;
+    at.elevation = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+    at.azimuth = std::atan2(s.y(), s.x());
     // Rows beyond the grid stay as they are (clamped far out): the visit loops clamp to it.
-    row =
-        static_cast<int>(std::clamp(std::floor((elev - elevation_min_) / alpha_v_), -1.0e6, 1.0e6));
-    col = static_cast<int>(std::floor((std::atan2(s.y(), s.x()) + std::numbers::pi) / alpha_h_)) %
-          width_;
-    if (col < 0) col += width_;
+    at.row = static_cast<int>(
+        std::clamp(std::floor((at.elevation - elevation_min_) / alpha_v_), -1.0e6, 1.0e6));
+    at.col = static_cast<int>(std::floor((at.azimuth + std::numbers::pi) / alpha_h_)) % width_;
+    if (at.col < 0) at.col += width_;
     return true;
+}
+
+SphericalBuckets::Window SphericalBuckets::window(const Point3f& q, double sigmas_out) const {
+    Window w;
+    const Eigen::Vector3d s = T_sensor_world_ * q.cast<double>();
+    Polar at;
+    if (!cell_of(s, at)) return w;
+    // At most: the cell q is in, plus the largest σ/range over the cell sizes at q's elevation.
+    const double reach = sigmas_out * sigma_per_range_;
+    const double cos_e = std::hypot(s.x(), s.y()) / at.range;
+    const int half_rows = 1 + static_cast<int>(reach / alpha_v_);
+    const double col_size = alpha_h_ * std::max(cos_e, 1e-3);
+    const int half_cols = std::min(1 + static_cast<int>(reach / col_size), (width_ - 1) / 2);
+    int r0 = at.row - half_rows, r1 = at.row + half_rows;
+    int c0 = at.col - half_cols, c1 = at.col + half_cols;
+    // Narrowed to the angles such a point can have (never below one cell either side). A point p
+    // with |p − q| ≤ reach·r_p lies at an angle θ from q's direction with r_p·sin θ ≤ |p − q|,
+    // so sin θ ≤ reach; `eps` bounds how far a caller's q may be from its float q (and the
+    // rounding of the transform), which adds eps/r_p. Then |Δelevation| ≤ θ ≤ tan θ and, from
+    // 2 sin²(θ/2) = 2 sin²(Δe/2) + 2 cos e_p cos e_q sin²(Δaz/2), sin(Δaz/2) ≤ x = (θ/2) over
+    // √(cos e_q · cos(|e_q| + θ)), so Δaz ≤ 2·x/√(1 − x²). Near the sensor, the poles or the
+    // seam of the turn (where the last column is partial) the wider window stays.
+    const double r = at.range;
+    const double eps = 0x1p-23 * (std::abs(q.x()) + std::abs(q.y()) + std::abs(q.z())) + 1e-9;
+    if (r > 16.0 * eps && reach < 0.5) {
+        const double sin_t =
+            reach * (1.0 + 1e-9) + eps * (1.0 + reach) / ((r - eps) / (1.0 + reach) - eps);
+        if (sin_t < 0.6) {
+            const double cos_t = std::sqrt(1.0 - sin_t * sin_t);
+            const double theta = sin_t / cos_t * (1.0 + 1e-9);  // tan θ ≥ θ
+            const double lo = std::floor((at.elevation - theta - elevation_min_) / alpha_v_);
+            const double hi = std::floor((at.elevation + theta - elevation_min_) / alpha_v_);
+            r0 = std::max(r0, static_cast<int>(std::min<double>(at.row - 1, lo)));
+            r1 = std::min(r1, static_cast<int>(std::max<double>(at.row + 1, hi)));
+            // cos(|e| + θ) = cos e·cos θ − |sin e|·sin θ at θ's bound asin(sin_t)
+            const double sin_e = std::abs(s.z()) / r;
+            const double cos_far = (cos_e * cos_t - sin_e * sin_t) * (1.0 - 1e-9);
+            const double turn = 2.0 * std::numbers::pi / alpha_h_;  // columns, the last partial
+            if (cos_far > 1e-6 && cos_e > 1e-6) {
+                const double x = 0.5 * theta / std::sqrt(cos_e * cos_far) * (1.0 + 1e-9);
+                const double a = (at.azimuth + std::numbers::pi) / alpha_h_;
+                if (x < 0.5) {
+                    const double d = 2.0 * x / std::sqrt(1.0 - x * x) * (1.0 + 1e-9) / alpha_h_;
+                    if (a - d >= 0.0 && a + d < turn) {
+                        c0 = std::max(
+                            c0, static_cast<int>(std::min<double>(at.col - 1, std::floor(a - d))));
+                        c1 = std::min(
+                            c1, static_cast<int>(std::max<double>(at.col + 1, std::floor(a + d))));
+                    }
+                }
+            }
+        }
+    }
+    w.row_begin = std::max(0, r0);
+    w.row_end = std::min(height_ - 1, r1);
+    w.col_begin = c0;
+    w.col_end = c1;
+    return w;
 }
 
 std::uint32_t min_gain(const PlacementConfig& config) {
@@ -137,12 +196,13 @@ Placement place_words(const Scan& scan,
                     const Eigen::Vector3d q = T * wp.cast<double>();
                     const Point3f qf = q.cast<float>();
                     bool fit = false;
-                    buckets.for_each_near(qf, config.fit_sigmas, [&](std::uint32_t i) {
-                        const double d2 = (scan.points[i].cast<double>() - q).squaredNorm();
-                        const double s2 = sigmas[i] * sigmas[i];
-                        if (d2 <= fit2 * s2) fit = true;
-                        if (d2 <= cover2 * s2) hits.push_back(i);
-                    });
+                    buckets.for_each_near(
+                        qf, config.fit_sigmas, [&](const SphericalBuckets::Entry& e) {
+                            const double d2 = (e.point.cast<double>() - q).squaredNorm();
+                            const double s2 = e.sigma * e.sigma;
+                            if (d2 <= fit2 * s2) fit = true;
+                            if (d2 <= cover2 * s2) hits.push_back(e.index);
+                        });
                     if (!fit && ++misses > allowed_misses) {
                         rejected = true;
                         break;

@@ -52,20 +52,46 @@ class SphericalBuckets {
 public:
     /// `sigmas`: σ_i of every point (they set how many cells around a query are visited).
     SphericalBuckets(const Scan& scan, std::span<const double> sigmas);
-    /// Calls visit(i) for every point i in the cells around q's cell that an angle of
+    /// A point as the buckets keep it, in cell order (so that a visit reads memory in order).
+    struct Entry {
+        Point3f point;        ///< scan.points[index]
+        std::uint32_t index;  ///< in the scan
+        double sigma;         ///< σ_index
+    };
+    /// Calls visit(entry) for every point in the cells around q's cell that an angle of
     /// `sigmas_out`·σ/range reaches (σ/range the scan's largest), in a fixed order: the
     /// candidates for "within sigmas_out·σ_i of q", which the caller tests.
     template <class F>
     void for_each_near(const Point3f& q, double sigmas_out, F&& visit) const;
 
+    /// The cells for_each_near visits: rows [row_begin, row_end] (inside the grid) and columns
+    /// [col_begin, col_end], which wrap around the turn (taken modulo the grid's width).
+    struct Window {
+        int row_begin = 0, row_end = -1, col_begin = 0, col_end = -1;
+        std::size_t cells() const {
+            return row_end < row_begin || col_end < col_begin
+                       ? 0
+                       : static_cast<std::size_t>(row_end - row_begin + 1) *
+                             static_cast<std::size_t>(col_end - col_begin + 1);
+        }
+    };
+    /// The window around q's cell that holds every point within sigmas_out·σ_i of q; empty
+    /// when q is at the sensor. The angle it spans is bounded from the largest σ/range: at
+    /// least one cell either side of q's, at most 1 + ⌊reach/cell⌋.
+    Window window(const Point3f& q, double sigmas_out) const;
+
 private:
-    bool cell_of(const Eigen::Vector3d& sensor_point, int& row, int& col, double& elev) const;
+    struct Polar {
+        int row = 0, col = 0;
+        double elevation = 0.0, azimuth = 0.0, range = 0.0;
+    };
+    bool cell_of(const Eigen::Vector3d& sensor_point, Polar& at) const;
     Eigen::Isometry3d T_sensor_world_;
     double alpha_h_ = 0.0, alpha_v_ = 0.0, elevation_min_ = 0.0;
     double sigma_per_range_ = 0.0;  // max σ_i / range_i over the scan
     int width_ = 1, height_ = 1;
     std::vector<std::uint32_t> begin_;  // CSR over cells, row-major
-    std::vector<std::uint32_t> index_;
+    std::vector<Entry> entries_;
 };
 
 /// What place_words chose and why.
@@ -98,23 +124,22 @@ Placement place_words(const Scan& scan,
 
 template <class F>
 void SphericalBuckets::for_each_near(const Point3f& q, double sigmas_out, F&& visit) const {
-    const Eigen::Vector3d s = T_sensor_world_ * q.cast<double>();
-    int row = 0, col = 0;
-    double elev = 0.0;
-    if (!cell_of(s, row, col, elev)) return;
-    // σ at q's range over the cell sizes there, plus the cell q is in.
-    const double reach = sigmas_out * sigma_per_range_;
-    const int half_rows = 1 + static_cast<int>(reach / alpha_v_);
-    const double col_size = alpha_h_ * std::max(std::cos(elev), 1e-3);
-    const int half_cols = std::min(1 + static_cast<int>(reach / col_size), (width_ - 1) / 2);
-    for (int r = std::max(0, row - half_rows); r <= std::min(height_ - 1, row + half_rows); ++r) {
-        for (int c = col - half_cols; c <= col + half_cols; ++c) {
+    const Window w = window(q, sigmas_out);
+    const bool wraps = w.col_begin < 0 || w.col_end >= width_;
+    for (int r = w.row_begin; r <= w.row_end; ++r) {
+        const std::size_t row = static_cast<std::size_t>(r) * static_cast<std::size_t>(width_);
+        if (!wraps) {  // the row's cells are one run of entries
+            const std::uint32_t end = begin_[row + static_cast<std::size_t>(w.col_end) + 1];
+            for (std::uint32_t k = begin_[row + static_cast<std::size_t>(w.col_begin)]; k != end;
+                 ++k)
+                visit(entries_[k]);
+            continue;
+        }
+        for (int c = w.col_begin; c <= w.col_end; ++c) {
             int cc = c % width_;
             if (cc < 0) cc += width_;
-            const std::size_t cell =
-                static_cast<std::size_t>(r) * static_cast<std::size_t>(width_) +
-                static_cast<std::size_t>(cc);
-            for (std::uint32_t k = begin_[cell]; k != begin_[cell + 1]; ++k) visit(index_[k]);
+            const std::size_t cell = row + static_cast<std::size_t>(cc);
+            for (std::uint32_t k = begin_[cell]; k != begin_[cell + 1]; ++k) visit(entries_[k]);
         }
     }
 }

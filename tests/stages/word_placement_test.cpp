@@ -212,13 +212,66 @@ TEST(WordPlacement, BucketsVisitEveryPointWithinReach) {
         const Point3f q =
             scan.points[pick(rng)] + Eigen::Vector3d(off(rng), off(rng), off(rng)).cast<float>();
         std::vector<std::uint8_t> seen(scan.points.size(), 0);
-        buckets.for_each_near(q, 2.0, [&](std::uint32_t i) { seen[i] = 1; });
+        buckets.for_each_near(q, 2.0, [&](const SphericalBuckets::Entry& e) {
+            EXPECT_EQ(e.point, scan.points[e.index]);
+            EXPECT_EQ(e.sigma, sigma[e.index]);
+            seen[e.index] = 1;
+        });
         for (std::size_t i = 0; i < scan.points.size(); ++i) {
             if ((scan.points[i].cast<double>() - q.cast<double>()).norm() <= 2.0 * sigma[i]) {
                 EXPECT_TRUE(seen[i]) << "query " << t << " point " << i;
             }
         }
     }
+}
+
+// The narrowed window on a full turn (the seam at ±π, elevations to ±1.2 rad) seen from a sensor
+// far from the world origin (float positions there are coarse): every point within reach of a
+// query is still visited, and the window is at most the one cell plus ⌊reach/cell⌋ either side.
+TEST(WordPlacement, NarrowedWindowKeepsEveryPointWithinReachOnAFullTurn) {
+    test::ScanSpec spec;
+    spec.T_world_sensor = Eigen::Translation3d(512.3, -287.9, 31.5) *
+                          Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                          Eigen::Isometry3d::Identity();
+    spec.alpha_rad = kAlpha;
+    spec.noise_m = 0.003;
+    std::vector<test::Box> boxes = test::room();
+    for (test::Box& b : boxes)
+        b.T_world_box = spec.T_world_sensor * Eigen::Translation3d(0, 0, -1.5) * b.T_world_box;
+    const Scan scan = test::cast_scan(boxes, spec);
+    ASSERT_GT(scan.points.size(), 100000U);
+    const std::vector<double> sigma = sigmas_of(scan);
+    const SphericalBuckets buckets(scan, sigma);
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<std::size_t> pick(0, scan.points.size() - 1);
+    std::normal_distribution<double> off(0.0, 0.01);
+    std::size_t narrowed = 0;
+    for (int t = 0; t < 400; ++t) {
+        const double sigmas_out = t % 2 == 0 ? 2.0 : 0.9;
+        const Eigen::Vector3d q =
+            scan.points[pick(rng)].cast<double>() + Eigen::Vector3d(off(rng), off(rng), off(rng));
+        const Point3f qf = q.cast<float>();
+        std::vector<std::uint8_t> seen(scan.points.size(), 0);
+        buckets.for_each_near(qf, sigmas_out,
+                              [&](const SphericalBuckets::Entry& e) { seen[e.index] = 1; });
+        for (std::size_t i = 0; i < scan.points.size(); ++i) {
+            if ((scan.points[i].cast<double>() - q).norm() <= sigmas_out * sigma[i]) {
+                ASSERT_TRUE(seen[i]) << "query " << t << " point " << i;
+            }
+        }
+        // The wide window: rows ±(1 + ⌊reach/α⌋), columns ±(1 + ⌊reach/(α cos e)⌋).
+        const Eigen::Vector3d s = spec.T_world_sensor.inverse() * qf.cast<double>();
+        const double elev = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+        const double reach = sigmas_out * std::tan(0.5 * kAlpha);
+        const auto half_rows = static_cast<std::size_t>(1 + reach / kAlpha);
+        const auto half_cols = static_cast<std::size_t>(1 + reach / (kAlpha * std::cos(elev)));
+        const std::size_t wide = (2 * half_rows + 1) * (2 * half_cols + 1);
+        const std::size_t cells = buckets.window(qf, sigmas_out).cells();
+        EXPECT_LE(cells, wide) << "query " << t;
+        EXPECT_GE(cells, 4U) << "query " << t;  // clipped at the grid's top or bottom row: 2 × 2
+        if (sigmas_out == 2.0 && cells < wide) ++narrowed;
+    }
+    EXPECT_GT(narrowed, 150U);  // at 2σ most queries need 3 of the 5 rows and columns
 }
 
 TEST(WordPlacement, RefusesMismatchedInput) {
