@@ -7,6 +7,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -143,7 +144,8 @@ InstancePart code_instances(const Scan& scan,
                             const codec::DecodedAlphabet& alphabet,
                             const codec::InstanceQuantization& quantization,
                             std::span<const Instance> instances,
-                            const DecodedIndex* earlier) {
+                            const DecodedIndex* earlier,
+                            const SphericalBuckets* buckets = nullptr) {
     InstancePart part;
     DecodedIndex own;
     if (!instances.empty()) {
@@ -156,10 +158,29 @@ InstancePart code_instances(const Scan& scan,
         const std::vector<std::vector<codec::DecodedInstance>> decoded{codec::decode_instances(
             part.record.bytes, part.record.count, words, alphabet.delta_m, frame, quantization)};
         part.placed = codec::place_instances(alphabet, decoded, nullptr);
-        own.add(part.placed);
     }
     part.covered.assign(scan.points.size(), 0);
     const bool with_earlier = earlier != nullptr && !earlier->empty();
+    if (buckets != nullptr && !with_earlier) {
+        // From each instance point to the data points within their σ of it: the same test as
+        // DecodedIndex::within's (the squared distance in double against σ_i²), the other way
+        // round, without a tree of the instance points.
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, part.placed.size(), 256),
+            [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                    const Eigen::Vector3d d = part.placed[k].cast<double>();
+                    buckets->for_each_near(
+                        part.placed[k], 1.0, [&](const SphericalBuckets::Entry& e) {
+                            if ((d - e.point.cast<double>()).squaredNorm() <= e.sigma * e.sigma)
+                                std::atomic_ref<std::uint8_t>(part.covered[e.index])
+                                    .store(1, std::memory_order_relaxed);
+                        });
+                }
+            });
+        return part;
+    }
+    own.add(part.placed);
     if (!own.empty() || with_earlier) {
         tbb::parallel_for(
             tbb::blocked_range<std::size_t>(0, part.covered.size(), 1024),
@@ -367,7 +388,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           const CodecConfig& config,
                           const codec::DecodedAlphabet* alphabet,
                           std::span<const Instance> instances,
-                          std::optional<std::size_t> beat_bytes) {
+                          std::optional<std::size_t> beat_bytes,
+                          const SphericalBuckets* buckets) {
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("code_scan_alone: one σ per point expected");
     CodedScan c;
@@ -381,7 +403,7 @@ CodedScan code_scan_alone(const Scan& scan,
         if (alphabet == nullptr)
             throw std::invalid_argument("code_scan_alone: instances without an alphabet");
         InstancePart part = code_instances(scan, sigmas, frame_of(c.info), *alphabet,
-                                           config.quantization, instances, nullptr);
+                                           config.quantization, instances, nullptr, buckets);
         c.instances = std::move(part.record);
         c.report.instances = c.instances.count;
         c.report.instance_bytes = c.instances.bytes.size();

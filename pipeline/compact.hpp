@@ -17,6 +17,7 @@
 #include "codec/residual_coder.hpp"
 #include "io/r3d_file.hpp"
 #include "stages/types.hpp"
+#include "stages/word_placement.hpp"
 
 namespace recur3d::pipeline {
 
@@ -130,7 +131,10 @@ struct CodedScan {
 /// `instances` is not empty. `beat_bytes`: a caller that keeps the result only if its instances
 /// and residual take fewer bytes than that (compress --alphabet against the direct coding) gives
 /// it, and the residual is then not coded when its price shows that it cannot
-/// (report.residual.given_up; codec::encode_residual's give_up_bits).
+/// (report.residual.given_up; codec::encode_residual's give_up_bits). `buckets`: the scan's
+/// points in place_words' buckets (built from `scan` and `sigmas`), if the caller has them;
+/// then the points the instances explain are found from the instances' points through them
+/// instead of through a tree of those points (the same answer, in less time).
 CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
@@ -138,7 +142,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           const CodecConfig& config,
                           const codec::DecodedAlphabet* alphabet = nullptr,
                           std::span<const Instance> instances = {},
-                          std::optional<std::size_t> beat_bytes = std::nullopt);
+                          std::optional<std::size_t> beat_bytes = std::nullopt,
+                          const SphericalBuckets* buckets = nullptr);
 
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);

@@ -111,18 +111,19 @@ std::optional<CodedScan> code_if_smaller(const Scan& scan,
                                          const CodecConfig& codec,
                                          const codec::DecodedAlphabet& alphabet,
                                          std::span<const Instance> instances,
-                                         const CodedScan& direct) {
+                                         const CodedScan& direct,
+                                         const SphericalBuckets& buckets) {
     CodecConfig near = codec;
     near.residual.angle_factors =
         steps_near(codec.residual.angle_factors, direct.report.residual.angle_factor);
     // A residual whose price shows that it cannot beat the direct coding is not coded.
     const std::size_t beat = direct.residual.bytes();
-    CodedScan coded =
-        code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances, beat);
+    CodedScan coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances,
+                                      beat, &buckets);
     if (!coded.report.residual.given_up && !coded.report.residual.target_met &&
         near.residual.angle_factors != codec.residual.angle_factors)
-        coded =
-            code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances, beat);
+        coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances,
+                                beat, &buckets);
     if (coded.report.residual.given_up) {
         spdlog::debug(
             "scan {}: {} instances {} B + residual priced at {:.0f} B (steps {}·α, {}·tan(α/2)) "
@@ -218,7 +219,13 @@ void encode_placing(const Dataset& data,
             describe_feature_sites(scan, *sites, static_cast<std::uint32_t>(s), fc).features;
         sites.reset();
         const double features_s = lap();
-        Placement p = place_words(scan, sigmas, f, source.alphabet, config.model, place);
+        // The scan's points in buckets serve the placing and, if instances are kept, finding
+        // what their coded points explain.
+        std::optional<SphericalBuckets> buckets;
+        if (!f.empty() && !source.alphabet.words.empty()) buckets.emplace(scan, sigmas);
+        Placement p =
+            buckets ? place_words(scan, sigmas, f, source.alphabet, config.model, place, *buckets)
+                    : Placement{};
         const double place_s = lap();
         w.candidates = p.candidates;
         w.fitting = p.fitting;
@@ -226,7 +233,7 @@ void encode_placing(const Dataset& data,
         if (!w.instances.empty() && !config.codec.cross_scan) {
             std::optional<CodedScan> coded =
                 code_if_smaller(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
-                                encoder.alphabet(), w.instances, w.direct);
+                                encoder.alphabet(), w.instances, w.direct, *buckets);
             if (coded) {
                 w.coded = std::move(*coded);
             } else {  // the least rate found: the scan keeps its direct coding

@@ -14,7 +14,43 @@ namespace {
 
 constexpr double kMaxCells = 4.0e6;  // the grid is coarsened (both axes alike) beyond this
 
+// Checks place_words' input; true if there is nothing to place.
+bool nothing_to_place(const Scan& scan,
+                      std::span<const double> sigmas,
+                      const std::vector<Feature>& features,
+                      const Alphabet& alphabet,
+                      const PlacementConfig& config) {
+    config.validate();
+    if (sigmas.size() != scan.points.size())
+        throw std::invalid_argument("place_words: one σ per point expected");
+    if (alphabet.words.empty() || features.empty() || scan.points.empty()) return true;
+    for (const Feature& f : features)
+        if (f.point_index >= scan.points.size())
+            throw std::invalid_argument("place_words: a feature's point is not in the scan");
+    return false;
+}
+
 }  // namespace
+
+double bucket_angle(double y, double x) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+    if (!(hi > 0.0)) return 0.0;
+    const double t = lo / hi, t2 = t * t;
+    // atan t on [0, 1] by Abramowitz & Stegun 4.4.49 (|ε| ≤ 1e-8 with exact coefficients;
+    // with these and the rounding the test measures below 4e-8 over all directions)
+    double a =
+        t *
+        (0.9999993329 +
+         t2 * (-0.3332985605 +
+               t2 * (0.1994653599 +
+                     t2 * (-0.1390853351 +
+                           t2 * (0.0964200441 + t2 * (-0.0559098861 +
+                                                      t2 * (0.0218612288 - 0.0040540580 * t2)))))));
+    if (ay > ax) a = 0.5 * std::numbers::pi - a;
+    if (x < 0.0) a = std::numbers::pi - a;
+    return y < 0.0 ? -a : a;
+}
 
 SphericalBuckets::SphericalBuckets(const Scan& scan, std::span<const double> sigmas)
     : T_sensor_world_(scan.T_world_sensor.inverse()),
@@ -36,8 +72,8 @@ SphericalBuckets::SphericalBuckets(const Scan& scan, std::span<const double> sig
                 range[i] = s.norm();
                 if (!(range[i] > 0.0) || !std::isfinite(range[i])) continue;
                 seen[i] = 1;
-                az[i] = std::atan2(s.y(), s.x());
-                el[i] = std::atan2(s.z(), std::hypot(s.x(), s.y()));
+                az[i] = bucket_angle(s.y(), s.x());
+                el[i] = bucket_angle(s.z(), std::sqrt(s.x() * s.x() + s.y() * s.y()));
             }
         });
     double el_min = std::numbers::pi, el_max = -std::numbers::pi;
@@ -82,8 +118,9 @@ SphericalBuckets::SphericalBuckets(const Scan& scan, std::span<const double> sig
 bool SphericalBuckets::cell_of(const Eigen::Vector3d& s, Polar& at) const {
     at.range = s.norm();
     if (!(at.range > 0.0) || !std::isfinite(at.range)) return false;
-    at.elevation = std::atan2(s.z(), std::hypot(s.x(), s.y()));
-    at.azimuth = std::atan2(s.y(), s.x());
+    at.horizontal = std::sqrt(s.x() * s.x() + s.y() * s.y());
+    at.elevation = bucket_angle(s.z(), at.horizontal);
+    at.azimuth = bucket_angle(s.y(), s.x());
     // Rows beyond the grid stay as they are (clamped far out): the visit loops clamp to it.
     at.row = static_cast<int>(
         std::clamp(std::floor((at.elevation - elevation_min_) / alpha_v_), -1.0e6, 1.0e6));
@@ -99,7 +136,7 @@ SphericalBuckets::Window SphericalBuckets::window(const Point3f& q, double sigma
     if (!cell_of(s, at)) return w;
     // At most: the cell q is in, plus the largest σ/range over the cell sizes at q's elevation.
     const double reach = sigmas_out * sigma_per_range_;
-    const double cos_e = std::hypot(s.x(), s.y()) / at.range;
+    const double cos_e = at.horizontal / at.range;
     const int half_rows = 1 + static_cast<int>(reach / alpha_v_);
     const double col_size = alpha_h_ * std::max(cos_e, 1e-3);
     const int half_cols = std::min(1 + static_cast<int>(reach / col_size), (width_ - 1) / 2);
@@ -119,7 +156,8 @@ SphericalBuckets::Window SphericalBuckets::window(const Point3f& q, double sigma
             reach * (1.0 + 1e-9) + eps * (1.0 + reach) / ((r - eps) / (1.0 + reach) - eps);
         if (sin_t < 0.6) {
             const double cos_t = std::sqrt(1.0 - sin_t * sin_t);
-            const double theta = sin_t / cos_t * (1.0 + 1e-9);  // tan θ ≥ θ
+            // tan θ ≥ θ; the angles of q and of the points are each off by kBucketAngleError
+            const double theta = sin_t / cos_t * (1.0 + 1e-9) + 2.0 * kBucketAngleError;
             const double lo = std::floor((at.elevation - theta - elevation_min_) / alpha_v_);
             const double hi = std::floor((at.elevation + theta - elevation_min_) / alpha_v_);
             r0 = std::max(r0, static_cast<int>(std::min<double>(at.row - 1, lo)));
@@ -132,7 +170,9 @@ SphericalBuckets::Window SphericalBuckets::window(const Point3f& q, double sigma
                 const double x = 0.5 * theta / std::sqrt(cos_e * cos_far) * (1.0 + 1e-9);
                 const double a = (at.azimuth + std::numbers::pi) / alpha_h_;
                 if (x < 0.5) {
-                    const double d = 2.0 * x / std::sqrt(1.0 - x * x) * (1.0 + 1e-9) / alpha_h_;
+                    const double d = (2.0 * x / std::sqrt(1.0 - x * x) * (1.0 + 1e-9) +
+                                      2.0 * kBucketAngleError) /
+                                     alpha_h_;
                     if (a - d >= 0.0 && a + d < turn) {
                         c0 = std::max(
                             c0, static_cast<int>(std::min<double>(at.col - 1, std::floor(a - d))));
@@ -161,16 +201,21 @@ Placement place_words(const Scan& scan,
                       const Alphabet& alphabet,
                       const ModelConfig& model,
                       const PlacementConfig& config) {
-    config.validate();
-    if (sigmas.size() != scan.points.size())
-        throw std::invalid_argument("place_words: one σ per point expected");
+    if (nothing_to_place(scan, sigmas, features, alphabet, config)) return {};
+    return place_words(scan, sigmas, features, alphabet, model, config,
+                       SphericalBuckets(scan, sigmas));
+}
+
+Placement place_words(const Scan& scan,
+                      std::span<const double> sigmas,
+                      const std::vector<Feature>& features,
+                      const Alphabet& alphabet,
+                      const ModelConfig& model,
+                      const PlacementConfig& config,
+                      const SphericalBuckets& buckets) {
     Placement out;
-    if (alphabet.words.empty() || features.empty() || scan.points.empty()) return out;
-    for (const Feature& f : features)
-        if (f.point_index >= scan.points.size())
-            throw std::invalid_argument("place_words: a feature's point is not in the scan");
+    if (nothing_to_place(scan, sigmas, features, alphabet, config)) return out;
     const Assignment a = assign_words(alphabet, features, model);
-    const SphericalBuckets buckets(scan, sigmas);
 
     // Per feature (slot f, so the result does not depend on the thread count): whether its
     // instance fits, and the data points it explains.

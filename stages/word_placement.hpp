@@ -46,6 +46,11 @@ struct PlacementConfig {
     }
 };
 
+/// atan2(y, x) to within kBucketAngleError radians, several times faster than the library's:
+/// the buckets need angles only that closely (their windows add the error). 0 for (0, 0).
+double bucket_angle(double y, double x);
+inline constexpr double kBucketAngleError = 1e-7;
+
 /// The scan's points in buckets of its angular grid (α_h × α_v around the sensor, all points
 /// of a cell kept), for "which data points lie within r of q" when r is a few σ.
 class SphericalBuckets {
@@ -83,7 +88,7 @@ public:
 private:
     struct Polar {
         int row = 0, col = 0;
-        double elevation = 0.0, azimuth = 0.0, range = 0.0;
+        double elevation = 0.0, azimuth = 0.0, range = 0.0, horizontal = 0.0;
     };
     bool cell_of(const Eigen::Vector3d& sensor_point, Polar& at) const;
     Eigen::Isometry3d T_sensor_world_;
@@ -119,6 +124,15 @@ Placement place_words(const Scan& scan,
                       const Alphabet& alphabet,
                       const ModelConfig& model,
                       const PlacementConfig& config);
+/// The same with the scan's points already in buckets (built from `scan` and `sigmas`), for a
+/// caller that uses them again (compress --alphabet finds what the coded instances explain).
+Placement place_words(const Scan& scan,
+                      std::span<const double> sigmas,
+                      const std::vector<Feature>& features,
+                      const Alphabet& alphabet,
+                      const ModelConfig& model,
+                      const PlacementConfig& config,
+                      const SphericalBuckets& buckets);
 
 // ---- inline ----
 

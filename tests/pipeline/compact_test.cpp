@@ -143,6 +143,19 @@ TEST(Compact, ScansWithInstancesCodedAloneEqualTheEncodersOwn) {
             EXPECT_EQ(above.residual.bands.size(), coded.residual.bands.size());
             for (std::size_t b = 0; b < coded.residual.bands.size(); ++b)
                 EXPECT_EQ(above.residual.bands[b].bytes, coded.residual.bands[b].bytes);
+            // What the instances explain found through the scan's buckets (compress
+            // --alphabet's way) instead of a tree of the instance points: the same coding.
+            const SphericalBuckets buckets(scan, sig);
+            const CodedScan through =
+                code_scan_alone(scan, sig, p.alpha[s], 1.0, config, &alone.alphabet(), mine,
+                                std::nullopt, &buckets);
+            EXPECT_GT(through.report.covered_by_instances, 0U);
+            EXPECT_EQ(through.report.covered_by_instances, coded.report.covered_by_instances);
+            EXPECT_EQ(through.report.residual.coded_points, coded.report.residual.coded_points);
+            EXPECT_EQ(through.instances.bytes, coded.instances.bytes);
+            ASSERT_EQ(through.residual.bands.size(), coded.residual.bands.size());
+            for (std::size_t b = 0; b < coded.residual.bands.size(); ++b)
+                EXPECT_EQ(through.residual.bands[b].bytes, coded.residual.bands[b].bytes);
         }
         alone.add_coded_scan(std::move(coded));
         EXPECT_EQ(direct.so_far().scans.back().covered_by_instances,

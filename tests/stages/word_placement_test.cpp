@@ -225,6 +225,30 @@ TEST(WordPlacement, BucketsVisitEveryPointWithinReach) {
     }
 }
 
+// The buckets' angle against the library's atan2 over every direction (a dense sweep, each
+// octant's edges, and points far from and near the axes): within kBucketAngleError.
+TEST(WordPlacement, BucketAngleIsAtan2WithinItsStatedError) {
+    double worst = 0.0;
+    const auto check = [&](double y, double x) {
+        const double e = std::abs(bucket_angle(y, x) - std::atan2(y, x));
+        worst = std::max(worst, std::min(e, 2.0 * std::numbers::pi - e));  // ±π are one angle
+    };
+    for (int k = 0; k <= 400000; ++k) {
+        const double t = -std::numbers::pi + 2.0 * std::numbers::pi * k / 400000.0;
+        for (const double r : {1e-3, 1.0, 37.5, 1e4}) check(r * std::sin(t), r * std::cos(t));
+    }
+    for (const double a : {0.0, 1e-12, 1.0, 1e6})
+        for (const double b : {1e-9, 1.0, 2.5, 1e7})
+            for (const double sy : {-1.0, 1.0})
+                for (const double sx : {-1.0, 1.0}) {
+                    check(sy * a, sx * b);
+                    check(sy * b, sx * a);
+                }
+    EXPECT_LE(worst, kBucketAngleError);
+    EXPECT_GT(worst, 1e-10);  // an approximation indeed, not the library's
+    EXPECT_EQ(bucket_angle(0.0, 0.0), 0.0);
+}
+
 // The narrowed window on a full turn (the seam at ±π, elevations to ±1.2 rad) seen from a sensor
 // far from the world origin (float positions there are coarse): every point within reach of a
 // query is still visited, and the window is at most the one cell plus ⌊reach/cell⌋ either side.
