@@ -224,7 +224,7 @@ void encode_placing(const Dataset& data,
         std::optional<SphericalBuckets> buckets;
         if (!f.empty() && !source.alphabet.words.empty()) buckets.emplace(scan, sigmas);
         Placement p =
-            buckets ? place_words(scan, sigmas, f, source.alphabet, config.model, place, *buckets)
+            buckets ? place_words(scan, sigmas, f, source.alphabet, config.model, place, &*buckets)
                     : Placement{};
         const double place_s = lap();
         w.candidates = p.candidates;

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <numbers>
+#include <optional>
 #include <queue>
 #include <string>
 
@@ -13,22 +14,6 @@ namespace recur3d {
 namespace {
 
 constexpr double kMaxCells = 4.0e6;  // the grid is coarsened (both axes alike) beyond this
-
-// Checks place_words' input; true if there is nothing to place.
-bool nothing_to_place(const Scan& scan,
-                      std::span<const double> sigmas,
-                      const std::vector<Feature>& features,
-                      const Alphabet& alphabet,
-                      const PlacementConfig& config) {
-    config.validate();
-    if (sigmas.size() != scan.points.size())
-        throw std::invalid_argument("place_words: one σ per point expected");
-    if (alphabet.words.empty() || features.empty() || scan.points.empty()) return true;
-    for (const Feature& f : features)
-        if (f.point_index >= scan.points.size())
-            throw std::invalid_argument("place_words: a feature's point is not in the scan");
-    return false;
-}
 
 }  // namespace
 
@@ -200,21 +185,18 @@ Placement place_words(const Scan& scan,
                       const std::vector<Feature>& features,
                       const Alphabet& alphabet,
                       const ModelConfig& model,
-                      const PlacementConfig& config) {
-    if (nothing_to_place(scan, sigmas, features, alphabet, config)) return {};
-    return place_words(scan, sigmas, features, alphabet, model, config,
-                       SphericalBuckets(scan, sigmas));
-}
-
-Placement place_words(const Scan& scan,
-                      std::span<const double> sigmas,
-                      const std::vector<Feature>& features,
-                      const Alphabet& alphabet,
-                      const ModelConfig& model,
                       const PlacementConfig& config,
-                      const SphericalBuckets& buckets) {
+                      const SphericalBuckets* given) {
+    config.validate();
+    if (sigmas.size() != scan.points.size())
+        throw std::invalid_argument("place_words: one σ per point expected");
     Placement out;
-    if (nothing_to_place(scan, sigmas, features, alphabet, config)) return out;
+    if (alphabet.words.empty() || features.empty() || scan.points.empty()) return out;
+    for (const Feature& f : features)
+        if (f.point_index >= scan.points.size())
+            throw std::invalid_argument("place_words: a feature's point is not in the scan");
+    std::optional<SphericalBuckets> own;
+    const SphericalBuckets& buckets = given != nullptr ? *given : own.emplace(scan, sigmas);
     const Assignment a = assign_words(alphabet, features, model);
 
     // Per feature (slot f, so the result does not depend on the thread count): whether its

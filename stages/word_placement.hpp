@@ -118,21 +118,16 @@ std::uint32_t min_gain(const PlacementConfig& config);
 /// point within fit_sigmas·σ, in the order of the most points newly explained first (lazy
 /// greedy, ties to the lower feature index), while those points pay for it:
 /// gain·bits_per_point > bits_per_instance. Deterministic whatever the thread count.
-Placement place_words(const Scan& scan,
-                      std::span<const double> sigmas,
-                      const std::vector<Feature>& features,
-                      const Alphabet& alphabet,
-                      const ModelConfig& model,
-                      const PlacementConfig& config);
-/// The same with the scan's points already in buckets (built from `scan` and `sigmas`), for a
-/// caller that uses them again (compress --alphabet finds what the coded instances explain).
+/// `buckets`: the scan's points already in buckets (built from `scan` and `sigmas`), for a
+/// caller that uses them again (compress --alphabet finds what the coded instances explain);
+/// built here if null.
 Placement place_words(const Scan& scan,
                       std::span<const double> sigmas,
                       const std::vector<Feature>& features,
                       const Alphabet& alphabet,
                       const ModelConfig& model,
                       const PlacementConfig& config,
-                      const SphericalBuckets& buckets);
+                      const SphericalBuckets* buckets = nullptr);
 
 // ---- inline ----
 
