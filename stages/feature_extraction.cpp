@@ -42,22 +42,23 @@ std::uint32_t support_within(const std::vector<Neighbor>& hits, double delta) {
 }  // namespace
 
 FeatureSites find_feature_sites(const Scan& scan, const FeatureConfig& config) {
-    if (scan.points.empty()) return {KdTree(scan.points), {}, {}, 0};
     const double delta = config.delta_m;
-    // The tree and the range image's responses need nothing of each other: side by side.
-    std::optional<KdTree> tree;
+    const double cell = config.descriptor.patch_radius_factor * delta;
+    if (scan.points.empty()) return {RadiusGrid(scan.points, cell), {}, {}, 0};
+    // The grid and the range image's responses need nothing of each other: side by side.
+    std::optional<RadiusGrid> grid;
     std::vector<float> response;
-    tbb::parallel_invoke([&] { tree.emplace(scan.points); },
+    tbb::parallel_invoke([&] { grid.emplace(scan.points, cell); },
                          [&] {
                              if (!config.interest.enabled) return;
                              const RangeImage image(scan, config.range_image);
                              response = interest_responses(image, delta, config.interest,
                                                            scan.points.size());
                          });
-    FeatureSites sites{std::move(*tree), {}, {}, 0};
+    FeatureSites sites{std::move(*grid), {}, {}, 0};
     if (config.interest.enabled) {
         InterestPoints interest =
-            select_interest_points(scan, response, sites.tree, delta, config.interest);
+            select_interest_points(scan, response, sites.grid, delta, config.interest);
         sites.interest = std::move(interest.points);
         sites.interest_candidates = interest.candidates;
     }
@@ -88,7 +89,7 @@ ScanFeatures describe_feature_sites(const Scan& scan,
             for (std::size_t k = range.begin(); k != range.end(); ++k) {
                 const std::uint32_t i =
                     k < n_interest ? sites.interest[k] : sites.uniform[k - n_interest];
-                sites.tree.radius_search(scan.points[i], reach, hits);
+                sites.grid.radius_search(scan.points[i], reach, hits);
                 if (config.cover.min_support > 0 &&
                     support_within(hits, delta) < config.cover.min_support) {
                     // dropped below: not worth its normal, frame and descriptor

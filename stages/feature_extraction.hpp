@@ -11,6 +11,7 @@
 #include "stages/feature_points.hpp"
 #include "stages/interest_points.hpp"
 #include "stages/knn.hpp"
+#include "stages/radius_grid.hpp"
 #include "stages/range_image.hpp"
 #include "stages/types.hpp"
 
@@ -65,18 +66,19 @@ struct DatasetFeatures {
     FeatureCounts total() const;
 };
 
-/// Where the features of one scan sit, before any is described: the scan's search tree, its
+/// Where the features of one scan sit, before any is described: the scan's points in a grid for
+/// radius queries (cells of patch_radius_factor·δ, the largest radius a feature asks), its
 /// interest points (ascending point index) and the cover's points (in the order chosen). They
 /// do not depend on cover.min_support, so a caller can find them while it works out the
 /// support a feature needs (compress --alphabet does, next to the scan's direct coding).
 struct FeatureSites {
-    KdTree tree;
+    RadiusGrid grid;
     std::vector<std::uint32_t> interest;
     std::vector<std::uint32_t> uniform;
     std::size_t interest_candidates = 0;
 };
 
-/// The first half of extract_scan_features: the tree, the interest points and the cover.
+/// The first half of extract_scan_features: the grid, the interest points and the cover.
 FeatureSites find_feature_sites(const Scan& scan, const FeatureConfig& config);
 
 /// The second half: the features at `sites` (found on `scan` with the same config but for

@@ -80,7 +80,7 @@ std::vector<float> interest_responses(const RangeImage& image,
 
 InterestPoints detect_interest_points(const Scan& scan,
                                       const RangeImage& image,
-                                      const KdTree& tree,
+                                      const RadiusIndex& tree,
                                       double delta_m,
                                       const InterestPointConfig& config) {
     if (!config.enabled || scan.points.empty()) return {};
@@ -91,7 +91,7 @@ InterestPoints detect_interest_points(const Scan& scan,
 
 InterestPoints select_interest_points(const Scan& scan,
                                       std::span<const float> response,
-                                      const KdTree& tree,
+                                      const RadiusIndex& tree,
                                       double delta_m,
                                       const InterestPointConfig& config) {
     InterestPoints out;

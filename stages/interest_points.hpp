@@ -63,7 +63,7 @@ std::vector<float> interest_responses(const RangeImage& image,
 /// `tree` indexes scan.points. Deterministic and parallel.
 InterestPoints detect_interest_points(const Scan& scan,
                                       const RangeImage& image,
-                                      const KdTree& tree,
+                                      const RadiusIndex& tree,
                                       double delta_m,
                                       const InterestPointConfig& config);
 
@@ -71,7 +71,7 @@ InterestPoints detect_interest_points(const Scan& scan,
 /// (one per point of `scan`) and their suppression, which needs the tree.
 InterestPoints select_interest_points(const Scan& scan,
                                       std::span<const float> response,
-                                      const KdTree& tree,
+                                      const RadiusIndex& tree,
                                       double delta_m,
                                       const InterestPointConfig& config);
 

@@ -22,10 +22,22 @@ struct Neighbor {
     float squared_dist = 0.0F;
 };
 
+/// Radius queries over a point cloud: KdTree, or RadiusGrid (stages/radius_grid.hpp) where all
+/// radii are known to be small.
+class RadiusIndex {
+public:
+    virtual ~RadiusIndex() = default;
+    /// All points with squared distance < radius_m² (float, ((0 + dx²) + dy²) + dz²), sorted by
+    /// (distance, index), into `out` (cleared first).
+    virtual void radius_search(const Point3f& query,
+                               float radius_m,
+                               std::vector<Neighbor>& out) const = 0;
+};
+
 /// A 3D kd-tree over a point cloud that the caller keeps alive and unchanged.
 /// Queries are const and may run concurrently. Results are sorted by (distance, index), so
 /// they do not depend on the order nanoflann visits the leaves.
-class KdTree {
+class KdTree final : public RadiusIndex {
 public:
     explicit KdTree(const PointCloud& cloud, std::size_t leaf_size = 16)
         : adaptor_(std::make_unique<Adaptor>(Adaptor{&cloud})),
@@ -44,7 +56,9 @@ public:
     }
 
     /// As above into a reused buffer (cleared first).
-    void radius_search(const Point3f& query, float radius_m, std::vector<Neighbor>& out) const {
+    void radius_search(const Point3f& query,
+                       float radius_m,
+                       std::vector<Neighbor>& out) const override {
         out.clear();
         if (size() == 0) return;
         auto& hits = hit_buffer();
