@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <mutex>
 #include <numbers>
 #include <string>
 
@@ -251,6 +252,13 @@ ResidualScan encode_residual(const PointCloud& world_points,
     };
     std::vector<Option> options(af.size());
     const auto counts = inliers_per_step(polar, todo_sigma, alpha_rad, af, rf);
+    // The cheapest grid's quantisation is kept for the exact count below (the others are
+    // dropped as soon as they are beaten: at most one more alive than the pricing needs).
+    // "Cheaper" is (bits, angular step index), so what is kept at the end does not depend on
+    // the order the steps finish in.
+    std::mutex keep_mutex;
+    std::size_t kept = af.size();
+    QuantizedScan kept_q;
     tbb::parallel_for(std::size_t{0}, af.size(), [&](std::size_t a) {
         Option& o = options[a];
         for (std::size_t s = 0; s < rf.size(); ++s)
@@ -260,7 +268,14 @@ ResidualScan encode_residual(const PointCloud& world_points,
             }
         if (!o.meets) return;
         const SphericalGrid g = make_grid(alpha_rad, af[a], rf[o.range_index]);
-        o.bits = cells_cost_bits(quantize_polar(polar, g).cells, g);
+        QuantizedScan q = quantize_polar(polar, g);
+        o.bits = cells_cost_bits(q.cells, g);
+        const std::lock_guard lock(keep_mutex);
+        if (kept == af.size() || o.bits < options[kept].bits ||
+            (o.bits == options[kept].bits && a < kept)) {
+            kept = a;
+            kept_q = std::move(q);
+        }
     });
     std::size_t best = af.size();
     for (std::size_t a = 0; a < af.size(); ++a)
@@ -287,7 +302,10 @@ ResidualScan encode_residual(const PointCloud& world_points,
     std::size_t inliers = 0;
     while (true) {
         out.grid = make_grid(alpha_rad, af[a], rf[s]);
-        q = quantize_polar(polar, out.grid);
+        if (a == kept && s == options[kept].range_index)
+            q = std::move(kept_q);  // priced above
+        else
+            q = quantize_polar(polar, out.grid);
         positions = cell_positions(q.cells, T_world_sensor, out.grid);
         inliers = tbb::parallel_reduce(
             tbb::blocked_range<std::size_t>(0, todo.size(), 4096), std::size_t{0},

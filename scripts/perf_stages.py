@@ -26,6 +26,7 @@ STAGES = [
     ("residual: quantising", r"quantize_polar|cell_positions|order_by_key"),
     ("residual: the rest", r"encode_residual"),
     ("instances", r"code_instances|WithinIndex|instance_coder|encode_instances"),
+    ("sites: radius grid", r"RadiusGrid::RadiusGrid"),
     ("sites: kd-tree", r"KdTree::KdTree|divideTree|buildIndex"),
     ("sites: range image", r"RangeImage::RangeImage"),
     ("sites: interest responses", r"interest_responses"),
