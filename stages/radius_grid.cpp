@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "stages/cell_key.hpp"
@@ -13,32 +14,45 @@
 
 namespace recur3d {
 
-RadiusGrid::RadiusGrid(const PointCloud& cloud, double cell_m)
-    : cell_m_(cell_m), cells_(cloud.size() / 4 + 16) {
-    if (!(cell_m > 0.0)) throw std::invalid_argument("RadiusGrid: the cell must be > 0");
-    if (!cloud.empty()) {
-        Eigen::AlignedBox3f box;
-        for (const Point3f& p : cloud) box.extend(p);
-        origin_ = box.min().cast<double>();
-    }
-    std::vector<std::uint64_t> keys(cloud.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 8192),
+RadiusGrid::RadiusGrid(const PointCloud& cloud, double cell_m) : cell_m_(cell_m) {
+    if (!(cell_m > 0.0) || !std::isfinite(cell_m))
+        throw std::invalid_argument("RadiusGrid: the cell must be finite and > 0");
+    // Non-finite points are within no radius of anything (nor are they in a kd-tree's answer).
+    std::vector<std::uint32_t> finite;
+    finite.reserve(cloud.size());
+    Eigen::AlignedBox3d box;
+    for (std::uint32_t i = 0; i < cloud.size(); ++i)
+        if (cloud[i].allFinite()) {
+            finite.push_back(i);
+            box.extend(cloud[i].cast<double>());
+        }
+    if (finite.empty()) return;
+    origin_ = box.min();
+    // A cloud wider than the keys' 2^20 cells (a stray point kilometres out) gets coarser cells:
+    // the answers stay exact, only slower.
+    while (box.sizes().maxCoeff() / cell_m_ >= static_cast<double>(kCellCoordMax)) cell_m_ *= 2.0;
+    for (int a = 0; a < 3; ++a) last_[a] = cell_coordinate(box.sizes()[a], cell_m_);
+    cells_ = CellMap(finite.size() / 4 + 16);
+    std::vector<std::uint64_t> keys(finite.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, finite.size(), 8192),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              const Eigen::Vector3d d = cloud[i].cast<double>() - origin_;
-                              keys[i] = pack_point_cell_key(
-                                  cloud[i], cell_m, cell_coordinate(d.x(), cell_m),
-                                  cell_coordinate(d.y(), cell_m), cell_coordinate(d.z(), cell_m));
+                          for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                              const Point3f& p = cloud[finite[k]];
+                              const Eigen::Vector3d d = p.cast<double>() - origin_;
+                              keys[k] = pack_point_cell_key(
+                                  p, cell_m_, cell_coordinate(d.x(), cell_m_),
+                                  cell_coordinate(d.y(), cell_m_), cell_coordinate(d.z(), cell_m_));
                           }
                       });
     const std::vector<std::uint32_t> order = order_by_key(keys);
     entries_.resize(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) {
-        entries_[k] = {cloud[order[k]], order[k]};
-        if (k == 0 || keys[order[k]] != keys[order[k - 1]])
-            cells_[keys[order[k]]] = (static_cast<std::uint64_t>(k) << 32) | (k + 1);
+        const std::uint64_t key = keys[order[k]];
+        entries_[k] = {cloud[finite[order[k]]], finite[order[k]]};
+        if (k == 0 || key != keys[order[k - 1]])
+            cells_[key] = (static_cast<std::uint64_t>(k) << 32) | (k + 1);
         else
-            cells_[keys[order[k]]] += 1;  // one more entry in the cell
+            cells_[key] += 1;  // one more entry in the cell
     }
 }
 
@@ -53,7 +67,8 @@ void RadiusGrid::radius_search(const Point3f& q, float radius_m, std::vector<Nei
     for (int a = 0; a < 3; ++a) {
         lo[a] = cell_coordinate(static_cast<double>(q[a]) - origin_[a] - reach, cell_m_);
         hi[a] = cell_coordinate(static_cast<double>(q[a]) - origin_[a] + reach, cell_m_);
-        clamp_cell_range(lo[a], hi[a]);
+        lo[a] = std::max<std::int64_t>(lo[a], 0);  // the grid's box: no cell outside it
+        hi[a] = std::min(hi[a], last_[a]);
     }
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
         for (std::int64_t y = lo[1]; y <= hi[1]; ++y)

@@ -18,15 +18,16 @@ namespace recur3d {
 
 class RadiusGrid final : public RadiusIndex {
 public:
-    /// `cloud`'s points in cells of `cell_m` > 0 counted from the cloud's least corner (so
-    /// that world coordinates far from the origin fit the keys). Throws if a point is not
-    /// finite or the cloud spans more than 2^20 cells.
+    /// `cloud`'s finite points in cells of `cell_m` > 0 counted from the cloud's least corner
+    /// (so that world coordinates far from the origin fit the keys; a cloud wider than 2^20
+    /// cells gets coarser ones).
     RadiusGrid(const PointCloud& cloud, double cell_m);
 
     std::size_t size() const { return entries_.size(); }
 
     /// All points with squared distance < radius_m², sorted by (distance, index), into `out`
-    /// (cleared first). Any radius works; up to the cell it visits 3 × 3 × 3 cells.
+    /// (cleared first). Any radius works, but it is meant for radii up to the cell (3 × 3 × 3
+    /// cells a query): a radius of k cells visits (2k + 1)³ of the grid's box.
     void radius_search(const Point3f& query,
                        float radius_m,
                        std::vector<Neighbor>& out) const override;
@@ -37,8 +38,9 @@ private:
         std::uint32_t index;
     };
     double cell_m_ = 1.0;
-    Eigen::Vector3d origin_ =
-        Eigen::Vector3d::Zero();  // the cloud's least corner: cells count from it
+    // The cloud's least corner (cells count from it) and the highest cell coordinate per axis.
+    Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+    std::int64_t last_[3] = {-1, -1, -1};
     std::vector<Entry> entries_;  // in cell-key order, by point index within a cell
     CellMap cells_;               // key → (first entry << 32) | end entry
 };

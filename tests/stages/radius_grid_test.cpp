@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -61,6 +62,18 @@ TEST(RadiusGrid, EqualsBruteForceOnRandomCloudsFarFromTheOrigin) {
                 expect_same(hits, brute_force(cloud, q, r));
             }
         }
+    }
+    // A stray point kilometres out (coarser cells) and non-finite points (never an answer).
+    PointCloud odd = {Point3f(0.0F, 0.0F, 0.0F), Point3f(0.05F, 0.0F, 0.0F),
+                      Point3f(9.0e6F, 0.0F, 0.0F),
+                      Point3f(std::numeric_limits<float>::quiet_NaN(), 0.0F, 0.0F),
+                      Point3f(0.0F, std::numeric_limits<float>::infinity(), 0.0F)};
+    const RadiusGrid odd_grid(odd, 0.1);
+    EXPECT_EQ(odd_grid.size(), 3U);
+    std::vector<Neighbor> near;
+    for (const float r : {0.01F, 0.1F, 1.0e7F}) {
+        odd_grid.radius_search(Point3f(0.01F, 0.0F, 0.0F), r, near);
+        expect_same(near, brute_force(odd, Point3f(0.01F, 0.0F, 0.0F), r));
     }
     const PointCloud empty;
     std::vector<Neighbor> hits{{1, 1.0F}};
