@@ -252,13 +252,13 @@ ResidualScan encode_residual(const PointCloud& world_points,
     };
     std::vector<Option> options(af.size());
     const auto counts = inliers_per_step(polar, todo_sigma, alpha_rad, af, rf);
-    // The cheapest grid's quantisation is kept for the exact count below (the others are
-    // dropped as soon as they are beaten: at most one more alive than the pricing needs).
-    // "Cheaper" is (bits, angular step index), so what is kept at the end does not depend on
-    // the order the steps finish in.
-    std::mutex keep_mutex;
-    std::size_t kept = af.size();
-    QuantizedScan kept_q;
+    // The cheapest step (least bits, then the lowest index, so the choice does not depend on
+    // the order the steps finish in) and its quantisation, kept for the exact count below; the
+    // others are dropped as soon as they are beaten (at most one more alive than the pricing
+    // needs).
+    std::mutex best_mutex;
+    std::size_t best = af.size();
+    QuantizedScan best_q;
     tbb::parallel_for(std::size_t{0}, af.size(), [&](std::size_t a) {
         Option& o = options[a];
         for (std::size_t s = 0; s < rf.size(); ++s)
@@ -270,17 +270,13 @@ ResidualScan encode_residual(const PointCloud& world_points,
         const SphericalGrid g = make_grid(alpha_rad, af[a], rf[o.range_index]);
         QuantizedScan q = quantize_polar(polar, g);
         o.bits = cells_cost_bits(q.cells, g);
-        const std::lock_guard lock(keep_mutex);
-        if (kept == af.size() || o.bits < options[kept].bits ||
-            (o.bits == options[kept].bits && a < kept)) {
-            kept = a;
-            kept_q = std::move(q);
+        const std::lock_guard lock(best_mutex);
+        if (best == af.size() || o.bits < options[best].bits ||
+            (o.bits == options[best].bits && a < best)) {
+            best = a;
+            best_q = std::move(q);
         }
     });
-    std::size_t best = af.size();
-    for (std::size_t a = 0; a < af.size(); ++a)
-        if (options[a].meets && (best == af.size() || options[a].bits < options[best].bits))
-            best = a;
 
     if (best != af.size()) {
         rep.price_bits = options[best].bits;
@@ -302,8 +298,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
     std::size_t inliers = 0;
     while (true) {
         out.grid = make_grid(alpha_rad, af[a], rf[s]);
-        if (a == kept && s == options[kept].range_index)
-            q = std::move(kept_q);  // priced above
+        if (a == best && s == options[best].range_index)
+            q = std::move(best_q);  // priced above
         else
             q = quantize_polar(polar, out.grid);
         positions = cell_positions(q.cells, T_world_sensor, out.grid);

@@ -90,14 +90,10 @@ public:
         const Point3f& p = unit_[q];
         const std::int64_t cx = coord(p.x(), h_), cy = coord(p.y(), h_), cz = coord(p.z(), h_);
         const std::size_t want = std::min(k, unit_.size());
-        const auto by = [](const Neighbor& a, const Neighbor& b) {
-            return a.squared_dist < b.squared_dist ||
-                   (a.squared_dist == b.squared_dist && a.index < b.index);
-        };
         // The `want` nearest of `out`, unsorted but with the farthest of them last.
         const auto keep_nearest = [&] {
             const auto kth = out.begin() + static_cast<std::ptrdiff_t>(want) - 1;
-            std::nth_element(out.begin(), kth, out.end(), by);
+            std::nth_element(out.begin(), kth, out.end(), nearer);
             out.resize(want);
         };
         for (std::int64_t r = 2;; r *= 2) {
@@ -107,7 +103,7 @@ public:
                 for (std::size_t j = 0; j < sorted_.size(); ++j)
                     out.push_back({order_[j], (sorted_[j] - p).squaredNorm()});
                 keep_nearest();
-                std::sort(out.begin(), out.end(), by);
+                std::sort(out.begin(), out.end(), nearer);
                 return;
             }
             // Only the grid's columns (x, y): beyond them the clamped keys would repeat one.
@@ -127,11 +123,11 @@ public:
             if (out.size() >= want) {
                 keep_nearest();
                 if (static_cast<double>(out.back().squared_dist) <= reach * reach || everything) {
-                    std::sort(out.begin(), out.end(), by);
+                    std::sort(out.begin(), out.end(), nearer);
                     return;
                 }
             } else if (everything) {
-                std::sort(out.begin(), out.end(), by);
+                std::sort(out.begin(), out.end(), nearer);
                 return;
             }
         }

@@ -22,6 +22,12 @@ struct Neighbor {
     float squared_dist = 0.0F;
 };
 
+/// The order of every neighbour list: by squared distance, ties by index.
+inline bool nearer(const Neighbor& a, const Neighbor& b) {
+    return a.squared_dist < b.squared_dist ||
+           (a.squared_dist == b.squared_dist && a.index < b.index);
+}
+
 /// Radius queries over a point cloud: KdTree, or RadiusGrid (stages/radius_grid.hpp) where all
 /// radii are known to be small.
 class RadiusIndex {
@@ -66,10 +72,7 @@ public:
         index_->radiusSearch(query.data(), radius_m * radius_m, hits, params);
         out.reserve(hits.size());
         for (const auto& [i, d2] : hits) out.push_back({i, d2});
-        std::sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
-            return a.squared_dist < b.squared_dist ||
-                   (a.squared_dist == b.squared_dist && a.index < b.index);
-        });
+        std::sort(out.begin(), out.end(), nearer);
     }
 
     /// Number of points with squared distance < radius_m² (no sorting, no index list kept).
@@ -92,10 +95,7 @@ public:
         const std::size_t found = result.size();
         out.reserve(found);
         for (std::size_t i = 0; i < found; ++i) out.push_back({idx[i], d2[i]});
-        std::sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
-            return a.squared_dist < b.squared_dist ||
-                   (a.squared_dist == b.squared_dist && a.index < b.index);
-        });
+        std::sort(out.begin(), out.end(), nearer);
         return out;
     }
 

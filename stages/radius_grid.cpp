@@ -88,10 +88,7 @@ void RadiusGrid::radius_search(const Point3f& q, float radius_m, std::vector<Nei
                     if (d2 < r2) out.push_back({e.index, d2});
                 }
             }
-    std::sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
-        return a.squared_dist < b.squared_dist ||
-               (a.squared_dist == b.squared_dist && a.index < b.index);
-    });
+    std::sort(out.begin(), out.end(), nearer);
 }
 
 }  // namespace recur3d

@@ -15,6 +15,37 @@ namespace {
 
 constexpr double kMaxCells = 4.0e6;  // the grid is coarsened (both axes alike) beyond this
 
+// How far in elevation and in azimuth (radians; −1: no bound, keep the wide window) a point p
+// with |p − q| ≤ reach·r_p can be from q, seen from the sensor; q at range r and elevation e
+// (cos e, |sin e|). Such a p lies at an angle θ from q's direction with r_p·sin θ ≤ |p − q|,
+// so sin θ ≤ reach; `eps` bounds how far a caller's q may be from its float q (and the rounding
+// of the transform), which adds eps/r_p. Then |Δe| ≤ θ ≤ tan θ and, from
+// 2 sin²(θ/2) = 2 sin²(Δe/2) + 2 cos e_p cos e_q sin²(Δaz/2), sin(Δaz/2) ≤ x = (θ/2) over
+// √(cos e · cos(|e| + θ)), so Δaz ≤ 2·x/√(1 − x²). Near the sensor and the poles: no bound.
+// Both add the error of the buckets' angles (kBucketAngleError, for q's and for p's).
+struct AngleBounds {
+    double elevation = -1.0, azimuth = -1.0;
+};
+
+AngleBounds angle_bounds(double reach, const Point3f& q, double r, double cos_e, double sin_e) {
+    AngleBounds b;
+    const double eps = 0x1p-23 * (std::abs(q.x()) + std::abs(q.y()) + std::abs(q.z())) + 1e-9;
+    if (!(r > 16.0 * eps && reach < 0.5)) return b;
+    const double sin_t =
+        reach * (1.0 + 1e-9) + eps * (1.0 + reach) / ((r - eps) / (1.0 + reach) - eps);
+    if (!(sin_t < 0.6)) return b;
+    const double cos_t = std::sqrt(1.0 - sin_t * sin_t);
+    const double theta = sin_t / cos_t * (1.0 + 1e-9) + 2.0 * kBucketAngleError;
+    b.elevation = theta;
+    // cos(|e| + θ) = cos e·cos θ − |sin e|·sin θ at θ's bound asin(sin_t)
+    const double cos_far = (cos_e * cos_t - sin_e * sin_t) * (1.0 - 1e-9);
+    if (!(cos_far > 1e-6 && cos_e > 1e-6)) return b;
+    const double x = 0.5 * theta / std::sqrt(cos_e * cos_far) * (1.0 + 1e-9);
+    if (!(x < 0.5)) return b;
+    b.azimuth = 2.0 * x / std::sqrt(1.0 - x * x) * (1.0 + 1e-9) + 2.0 * kBucketAngleError;
+    return b;
+}
+
 }  // namespace
 
 double bucket_angle(double y, double x) {
@@ -127,46 +158,20 @@ SphericalBuckets::Window SphericalBuckets::window(const Point3f& q, double sigma
     const int half_cols = std::min(1 + static_cast<int>(reach / col_size), (width_ - 1) / 2);
     int r0 = at.row - half_rows, r1 = at.row + half_rows;
     int c0 = at.col - half_cols, c1 = at.col + half_cols;
-    // Narrowed to the angles such a point can have (never below one cell either side). A point p
-    // with |p − q| ≤ reach·r_p lies at an angle θ from q's direction with r_p·sin θ ≤ |p − q|,
-    // so sin θ ≤ reach; `eps` bounds how far a caller's q may be from its float q (and the
-    // rounding of the transform), which adds eps/r_p. Then |Δelevation| ≤ θ ≤ tan θ and, from
-    // 2 sin²(θ/2) = 2 sin²(Δe/2) + 2 cos e_p cos e_q sin²(Δaz/2), sin(Δaz/2) ≤ x = (θ/2) over
-    // √(cos e_q · cos(|e_q| + θ)), so Δaz ≤ 2·x/√(1 − x²). Near the sensor, the poles or the
-    // seam of the turn (where the last column is partial) the wider window stays.
-    const double r = at.range;
-    const double eps = 0x1p-23 * (std::abs(q.x()) + std::abs(q.y()) + std::abs(q.z())) + 1e-9;
-    if (r > 16.0 * eps && reach < 0.5) {
-        const double sin_t =
-            reach * (1.0 + 1e-9) + eps * (1.0 + reach) / ((r - eps) / (1.0 + reach) - eps);
-        if (sin_t < 0.6) {
-            const double cos_t = std::sqrt(1.0 - sin_t * sin_t);
-            // tan θ ≥ θ; the angles of q and of the points are each off by kBucketAngleError
-            const double theta = sin_t / cos_t * (1.0 + 1e-9) + 2.0 * kBucketAngleError;
-            const double lo = std::floor((at.elevation - theta - elevation_min_) / alpha_v_);
-            const double hi = std::floor((at.elevation + theta - elevation_min_) / alpha_v_);
-            r0 = std::max(r0, static_cast<int>(std::min<double>(at.row - 1, lo)));
-            r1 = std::min(r1, static_cast<int>(std::max<double>(at.row + 1, hi)));
-            // cos(|e| + θ) = cos e·cos θ − |sin e|·sin θ at θ's bound asin(sin_t)
-            const double sin_e = std::abs(s.z()) / r;
-            const double cos_far = (cos_e * cos_t - sin_e * sin_t) * (1.0 - 1e-9);
-            const double turn = 2.0 * std::numbers::pi / alpha_h_;  // columns, the last partial
-            if (cos_far > 1e-6 && cos_e > 1e-6) {
-                const double x = 0.5 * theta / std::sqrt(cos_e * cos_far) * (1.0 + 1e-9);
-                const double a = (at.azimuth + std::numbers::pi) / alpha_h_;
-                if (x < 0.5) {
-                    const double d = (2.0 * x / std::sqrt(1.0 - x * x) * (1.0 + 1e-9) +
-                                      2.0 * kBucketAngleError) /
-                                     alpha_h_;
-                    if (a - d >= 0.0 && a + d < turn) {
-                        c0 = std::max(
-                            c0, static_cast<int>(std::min<double>(at.col - 1, std::floor(a - d))));
-                        c1 = std::min(
-                            c1, static_cast<int>(std::max<double>(at.col + 1, std::floor(a + d))));
-                    }
-                }
-            }
-        }
+    // Narrowed to the angles such a point can have, never below one cell either side.
+    const AngleBounds b = angle_bounds(reach, q, at.range, cos_e, std::abs(s.z()) / at.range);
+    if (b.elevation >= 0.0) {
+        const double lo = std::floor((at.elevation - b.elevation - elevation_min_) / alpha_v_);
+        const double hi = std::floor((at.elevation + b.elevation - elevation_min_) / alpha_v_);
+        r0 = std::max(r0, static_cast<int>(std::min<double>(at.row - 1, lo)));
+        r1 = std::min(r1, static_cast<int>(std::max<double>(at.row + 1, hi)));
+    }
+    const double a = (at.azimuth + std::numbers::pi) / alpha_h_;
+    const double d = b.azimuth / alpha_h_;
+    const double turn = 2.0 * std::numbers::pi / alpha_h_;   // columns, the last partial
+    if (b.azimuth >= 0.0 && a - d >= 0.0 && a + d < turn) {  // not across the seam
+        c0 = std::max(c0, static_cast<int>(std::min<double>(at.col - 1, std::floor(a - d))));
+        c1 = std::min(c1, static_cast<int>(std::max<double>(at.col + 1, std::floor(a + d))));
     }
     w.row_begin = std::max(0, r0);
     w.row_end = std::min(height_ - 1, r1);
