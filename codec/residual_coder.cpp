@@ -21,16 +21,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// A point in the sensor frame as cell_of sees it: range (at least 1 mm), its logarithm, azimuth
-// and elevation, and the elevation's sine and cosine for the error estimate.
-struct Polar {
-    double range;
-    double log_range;
-    double azimuth;
-    double elevation;
-    double cos_elevation;
-    double sin_elevation;
-};
+using Polar = PolarPoint;
 
 Polar polar_of(const Eigen::Vector3d& p) {
     const double range = std::max(p.norm(), 1e-3);  // as cell_of
@@ -205,7 +196,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              const ResidualConfig& config,
                              ResidualReport* report,
                              PointCloud* decoded,
-                             double give_up_bits) {
+                             double give_up_bits,
+                             ResidualReuse* reuse) {
     if (covered.size() != world_points.size() || sigmas.size() != world_points.size())
         throw std::invalid_argument("encode_residual: covered and sigmas must match the points");
     ResidualReport rep;
@@ -232,26 +224,71 @@ ResidualScan encode_residual(const PointCloud& world_points,
         return out;
     }
 
-    const Eigen::Isometry3d T_sensor_world = T_world_sensor.inverse();
-    std::vector<Polar> polar(todo.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              polar[i] = polar_of(T_sensor_world * todo[i].cast<double>());
-                          }
-                      });
+    const auto& af = config.angle_factors;
+    const auto& rf = config.range_factors;
+    // The angular steps' places in the reused counts, if `reuse` was made for this scan.
+    std::vector<std::size_t> reused_step;
+    if (reuse != nullptr && reuse->points == world_points.data() &&
+        reuse->size == world_points.size() && reuse->sigmas == sigmas.data() &&
+        reuse->T_world_sensor == T_world_sensor.matrix() && reuse->alpha_rad == alpha_rad &&
+        reuse->range_factors == rf) {
+        for (const double f : af) {
+            const auto it = std::find(reuse->angle_factors.begin(), reuse->angle_factors.end(), f);
+            if (it == reuse->angle_factors.end()) break;
+            reused_step.push_back(static_cast<std::size_t>(it - reuse->angle_factors.begin()));
+        }
+        if (reused_step.size() != af.size()) reused_step.clear();
+    }
+    std::vector<Polar> polar;
+    std::vector<std::size_t> counts;
+    if (!reused_step.empty()) {
+        // The whole scan's counts less the covered points' own: the uncovered points' counts.
+        std::vector<Polar> covered_polar;
+        std::vector<double> covered_sigma;
+        polar.reserve(todo.size());
+        for (std::size_t i = 0; i < world_points.size(); ++i) {
+            if (covered[i]) {
+                covered_polar.push_back(reuse->polar[i]);
+                covered_sigma.push_back(sigmas[i]);
+            } else {
+                polar.push_back(reuse->polar[i]);
+            }
+        }
+        counts = inliers_per_step(covered_polar, covered_sigma, alpha_rad, af, rf);
+        for (std::size_t a = 0; a < af.size(); ++a)
+            for (std::size_t s = 0; s < rf.size(); ++s)
+                counts[a * rf.size() + s] =
+                    reuse->counts[reused_step[a] * rf.size() + s] - counts[a * rf.size() + s];
+    } else {
+        const Eigen::Isometry3d T_sensor_world = T_world_sensor.inverse();
+        polar.resize(todo.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 4096),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i)
+                                  polar[i] = polar_of(T_sensor_world * todo[i].cast<double>());
+                          });
+        counts = inliers_per_step(polar, todo_sigma, alpha_rad, af, rf);
+        if (reuse != nullptr && rep.already_covered == 0) {
+            *reuse = {world_points.data(),
+                      world_points.size(),
+                      sigmas.data(),
+                      T_world_sensor.matrix(),
+                      alpha_rad,
+                      af,
+                      rf,
+                      polar,
+                      counts};
+        }
+    }
 
     // For each angular step the coarsest range step that meets the target, then the cheapest of
     // those by the coder's own price.
-    const auto& af = config.angle_factors;
-    const auto& rf = config.range_factors;
     struct Option {
         std::size_t range_index = 0;
         bool meets = false;
         double bits = 0.0;
     };
     std::vector<Option> options(af.size());
-    const auto counts = inliers_per_step(polar, todo_sigma, alpha_rad, af, rf);
     // The cheapest step (least bits, then the lowest index, so the choice does not depend on
     // the order the steps finish in) and its quantisation, kept for the exact count below; the
     // others are dropped as soon as they are beaten (at most one more alive than the pricing

@@ -77,6 +77,36 @@ struct ResidualReport {
     bool given_up = false;    ///< that price reached give_up_bits: nothing was coded
 };
 
+/// A point in the sensor frame as the residual coder sees it: range (at least 1 mm, as
+/// cell_of), its logarithm, azimuth and elevation, and the elevation's sine and cosine.
+struct PolarPoint {
+    double range;
+    double log_range;
+    double azimuth;
+    double elevation;
+    double cos_elevation;
+    double sin_elevation;
+};
+
+/// What an encode_residual of a whole scan (nothing covered) keeps for a later one that codes
+/// what instances leave of the same scan: every point's polar coordinates and the inlier
+/// estimate's counts per step. The counts are sums over the points, so the later coding
+/// computes both only for the covered points and gets the same result as without (the steps,
+/// prices and bytes). Made for one scan: the points and σ (their addresses and size), the pose,
+/// α and the range steps must be the same, and the later angular steps among the earlier ones;
+/// otherwise it is not used.
+struct ResidualReuse {
+    const Point3f* points = nullptr;
+    std::size_t size = 0;
+    const double* sigmas = nullptr;
+    Eigen::Matrix4d T_world_sensor = Eigen::Matrix4d::Zero();
+    double alpha_rad = 0.0;
+    std::vector<double> angle_factors;
+    std::vector<double> range_factors;
+    std::vector<PolarPoint> polar;    ///< of every point
+    std::vector<std::size_t> counts;  ///< [a·|range_factors| + s]: points inside at those steps
+};
+
 /// Codes the points of one scan whose `covered` flag is 0, choosing the coarsest grid (least
 /// bytes) with which covered + coded points within σ_i of their decoded cell reach
 /// target_inliers of all points; the finest grid if none does. `sigmas` are the σ_i of
@@ -88,6 +118,8 @@ struct ResidualReport {
 /// over all cells) at least that, the scan is not coded (an empty result, report->given_up).
 /// The coded bands take at least that count (their models restart), so a residual given up
 /// would not have been cheaper, unless the exact inlier count had stepped to a finer grid.
+/// `reuse`: used if it was made for this scan (ResidualReuse), else filled when nothing is
+/// covered.
 ResidualScan encode_residual(const PointCloud& world_points,
                              std::span<const std::uint8_t> covered,
                              std::span<const double> sigmas,
@@ -96,7 +128,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              const ResidualConfig& config,
                              ResidualReport* report = nullptr,
                              PointCloud* decoded = nullptr,
-                             double give_up_bits = std::numeric_limits<double>::infinity());
+                             double give_up_bits = std::numeric_limits<double>::infinity(),
+                             ResidualReuse* reuse = nullptr);
 
 /// The decoded points of a coded residual, bands in parallel, in cell order. Throws
 /// std::runtime_error naming the band if a stream is inconsistent.

@@ -389,7 +389,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           const codec::DecodedAlphabet* alphabet,
                           std::span<const Instance> instances,
                           std::optional<std::size_t> beat_bytes,
-                          const SphericalBuckets* buckets) {
+                          const SphericalBuckets* buckets,
+                          codec::ResidualReuse* reuse) {
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("code_scan_alone: one σ per point expected");
     CodedScan c;
@@ -416,7 +417,7 @@ CodedScan code_scan_alone(const Scan& scan,
                                            : std::numeric_limits<double>::infinity();
     c.residual =
         codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor, alpha_rad,
-                               config.residual, &c.report.residual, nullptr, give_up_bits);
+                               config.residual, &c.report.residual, nullptr, give_up_bits, reuse);
     c.report.residual_bytes = c.residual.bytes();
     return c;
 }

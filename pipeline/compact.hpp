@@ -134,7 +134,9 @@ struct CodedScan {
 /// (report.residual.given_up; codec::encode_residual's give_up_bits). `buckets`: the scan's
 /// points in place_words' buckets (built from `scan` and `sigmas`), if the caller has them;
 /// then the points the instances explain are found from the instances' points through them
-/// instead of through a tree of those points (the same answer, in less time).
+/// instead of through a tree of those points (the same answer, in less time). `reuse`: kept by
+/// the scan's direct coding (no instances) and used by its coding with instances, which then
+/// need not recompute what the two share (codec::ResidualReuse; the same result).
 CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
@@ -143,7 +145,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           const codec::DecodedAlphabet* alphabet = nullptr,
                           std::span<const Instance> instances = {},
                           std::optional<std::size_t> beat_bytes = std::nullopt,
-                          const SphericalBuckets* buckets = nullptr);
+                          const SphericalBuckets* buckets = nullptr,
+                          codec::ResidualReuse* reuse = nullptr);
 
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);

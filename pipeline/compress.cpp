@@ -112,18 +112,19 @@ std::optional<CodedScan> code_if_smaller(const Scan& scan,
                                          const codec::DecodedAlphabet& alphabet,
                                          std::span<const Instance> instances,
                                          const CodedScan& direct,
-                                         const SphericalBuckets& buckets) {
+                                         const SphericalBuckets& buckets,
+                                         codec::ResidualReuse& reuse) {
     CodecConfig near = codec;
     near.residual.angle_factors =
         steps_near(codec.residual.angle_factors, direct.report.residual.angle_factor);
     // A residual whose price shows that it cannot beat the direct coding is not coded.
     const std::size_t beat = direct.residual.bytes();
     CodedScan coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, near, &alphabet, instances,
-                                      beat, &buckets);
+                                      beat, &buckets, &reuse);
     if (!coded.report.residual.given_up && !coded.report.residual.target_met &&
         near.residual.angle_factors != codec.residual.angle_factors)
         coded = code_scan_alone(scan, sigmas, sigma_alpha, lambda, codec, &alphabet, instances,
-                                beat, &buckets);
+                                beat, &buckets, &reuse);
     if (coded.report.residual.given_up) {
         spdlog::debug(
             "scan {}: {} instances {} B + residual priced at {:.0f} B (steps {}·α, {}·tan(α/2)) "
@@ -195,12 +196,14 @@ void encode_placing(const Dataset& data,
             return dt;
         };
         // The direct coding (the price of a point, hence the support a feature needs to pay)
-        // and the features' sites, which need no price, side by side.
+        // and the features' sites, which need no price, side by side. The direct coding keeps
+        // what the coding with instances can reuse.
         std::optional<FeatureSites> sites;
+        codec::ResidualReuse reuse;
         tbb::parallel_invoke(
             [&] {
-                w.direct =
-                    code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec);
+                w.direct = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
+                                           nullptr, {}, std::nullopt, nullptr, &reuse);
             },
             [&] { sites.emplace(find_feature_sites(scan, features)); });
         const double direct_s = lap();
@@ -233,7 +236,7 @@ void encode_placing(const Dataset& data,
         if (!w.instances.empty() && !config.codec.cross_scan) {
             std::optional<CodedScan> coded =
                 code_if_smaller(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
-                                encoder.alphabet(), w.instances, w.direct, *buckets);
+                                encoder.alphabet(), w.instances, w.direct, *buckets, reuse);
             if (coded) {
                 w.coded = std::move(*coded);
             } else {  // the least rate found: the scan keeps its direct coding

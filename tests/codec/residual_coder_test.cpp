@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cfenv>
 #include <cmath>
 #include <limits>
@@ -172,6 +173,82 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
         EXPECT_EQ(again.bytes(), coded.bytes());
     }
     EXPECT_GE(counted, configs.size() / 2);
+}
+
+// A coding of what instances leave, with what the whole scan's coding kept (ResidualReuse),
+// equals the same coding computed afresh: the report (price and inliers to the bit), the bytes
+// and the decoded points, for the angular steps near a choice and for all of them, with a
+// clustered quarter of the points covered. A reuse whose counts are wiped changes the result
+// (so it is read), and one made for other σ (another array) is not used.
+TEST(ResidualCoder, ReusedPolarAndCountsGiveTheSameCodingAsAfresh) {
+    std::mt19937 rng(23);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.rotate(Eigen::AngleAxisd(-0.3, Eigen::Vector3d(0.1, -0.2, 1.0).normalized()));
+    T.pretranslate(Eigen::Vector3d(3.0, 7.0, -0.4));
+    const double alpha = 0.012;
+    const PointCloud pts = room(T, alpha, rng);
+    const std::vector<double> sigma = sigmas_of(pts, T, alpha);
+    ResidualConfig all;
+    all.band_cells = 1024;
+    const double inf = std::numeric_limits<double>::infinity();
+    ResidualReuse reuse;
+    const std::vector<std::uint8_t> none(pts.size(), 0);
+    const ResidualScan direct =
+        encode_residual(pts, none, sigma, T, alpha, all, nullptr, nullptr, inf, &reuse);
+    ASSERT_EQ(reuse.polar.size(), pts.size());
+    ASSERT_EQ(reuse.counts.size(), all.angle_factors.size() * all.range_factors.size());
+    const std::vector<std::size_t> kept_counts = reuse.counts;
+    // Covered: the points in front of the sensor's x axis within a metre and a half of a corner,
+    // and every seventh point.
+    std::vector<std::uint8_t> covered(pts.size(), 0);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const Eigen::Vector3d p = T.inverse() * pts[i].cast<double>();
+        covered[i] = (p - Eigen::Vector3d(6.0, 5.0, 0.0)).norm() < 3.5 || i % 7 == 0 ? 1 : 0;
+    }
+    const auto n_covered = static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
+    ASSERT_GT(n_covered, pts.size() / 8);
+    ASSERT_LT(n_covered, pts.size() / 2);
+    ResidualConfig near = all;
+    near.angle_factors = {0.6, 0.7, 0.8};
+    for (const ResidualConfig& config : {near, all}) {
+        SCOPED_TRACE(config.angle_factors.size());
+        for (double target : {0.9, 0.97}) {
+            ResidualConfig c = config;
+            c.target_inliers = target;
+            ResidualReport fresh_rep, reused_rep;
+            PointCloud fresh_points, reused_points;
+            const ResidualScan fresh =
+                encode_residual(pts, covered, sigma, T, alpha, c, &fresh_rep, &fresh_points);
+            const ResidualScan reused = encode_residual(pts, covered, sigma, T, alpha, c,
+                                                        &reused_rep, &reused_points, inf, &reuse);
+            ASSERT_GT(fresh.cells(), 0U);
+            EXPECT_EQ(reused_rep.price_bits, fresh_rep.price_bits);
+            EXPECT_EQ(reused_rep.inliers, fresh_rep.inliers);
+            EXPECT_EQ(reused_rep.coded_points, fresh_rep.coded_points);
+            EXPECT_EQ(reused_rep.angle_factor, fresh_rep.angle_factor);
+            EXPECT_EQ(reused_rep.range_factor, fresh_rep.range_factor);
+            EXPECT_EQ(reused_rep.target_met, fresh_rep.target_met);
+            ASSERT_EQ(reused.bands.size(), fresh.bands.size());
+            for (std::size_t b = 0; b < fresh.bands.size(); ++b)
+                EXPECT_EQ(reused.bands[b].bytes, fresh.bands[b].bytes) << "band " << b;
+            EXPECT_EQ(reused_points, fresh_points);
+            EXPECT_EQ(reuse.counts, kept_counts);  // a coding of a part leaves the reuse alone
+            // Wiped counts: no step meets the target by the estimate, so the finest is coded.
+            ResidualReuse wiped = reuse;
+            std::fill(wiped.counts.begin(), wiped.counts.end(), 0);
+            ResidualReport wiped_rep;
+            encode_residual(pts, covered, sigma, T, alpha, c, &wiped_rep, nullptr, inf, &wiped);
+            EXPECT_NE(wiped_rep.price_bits, fresh_rep.price_bits);
+            // Made for other σ (equal values, another array): not used.
+            const std::vector<double> other_sigma = sigma;
+            ResidualReport other_rep;
+            encode_residual(pts, covered, other_sigma, T, alpha, c, &other_rep, nullptr, inf,
+                            &wiped);
+            EXPECT_EQ(other_rep.price_bits, fresh_rep.price_bits);
+            EXPECT_EQ(other_rep.angle_factor, fresh_rep.angle_factor);
+        }
+    }
+    EXPECT_GT(direct.cells(), 0U);
 }
 
 TEST(ResidualCoder, SameBytesWhateverTheThreadCount) {
