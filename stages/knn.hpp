@@ -22,11 +22,16 @@ struct Neighbor {
     float squared_dist = 0.0F;
 };
 
-/// The order of every neighbour list: by squared distance, ties by index.
-inline bool nearer(const Neighbor& a, const Neighbor& b) {
-    return a.squared_dist < b.squared_dist ||
-           (a.squared_dist == b.squared_dist && a.index < b.index);
-}
+/// The order of every neighbour list: by squared distance, ties by index. A function object,
+/// not a function: std::sort given a function's pointer calls it for every comparison (5 % of
+/// compress --alphabet's CPU on 3DTK scan000), given this type it inlines it.
+struct Nearer {
+    bool operator()(const Neighbor& a, const Neighbor& b) const {
+        return a.squared_dist < b.squared_dist ||
+               (a.squared_dist == b.squared_dist && a.index < b.index);
+    }
+};
+inline constexpr Nearer nearer{};
 
 /// Radius queries over a point cloud: KdTree, or RadiusGrid (stages/radius_grid.hpp) where all
 /// radii are known to be small.
