@@ -170,23 +170,20 @@ int magnitude_class(std::int32_t residual) {
     return a == 0 ? 0 : (a <= 2 ? 1 : 2);
 }
 
-// `left_up` is nearest_up(up, left_x), which predict returned as `u` for the left pixel (the
-// rows above do not change along a row); `u` receives nearest_up(up, x) for the next pixel.
+// `u` and `ul` are nearest_up of x and of left_x: the caller keeps the left pixel's own (the
+// rows above do not change along a row), so each pixel searches the rows above once.
 Prediction predict(const RowBuffer& cur,
-                   const RowBuffer* const* up,
                    std::size_t x,
                    std::size_t left_x,  // column (+kPad) of the last pixel of the row, 0 = none
-                   const std::int32_t* left_up,
+                   const std::int32_t* u,
+                   const std::int32_t* ul,
                    std::int32_t last_k,
-                   const PredictorChoice& choice,
-                   const std::int32_t*& u) {
+                   const PredictorChoice& choice) {
     const bool l = left_x != 0 && x - left_x <= kLeftReach;
-    u = nearest_up(up, x);
     const int distance = l ? std::min(static_cast<int>(x - left_x), 3) - 1 : 3;  // 0..3
     const int magnitude = l ? magnitude_class(cur.residual[left_x]) : 3;         // 0..3
     const int context = distance * 4 + magnitude;                                // 0..15
     if (l && u != nullptr) {
-        const std::int32_t* ul = left_up;
         const std::int32_t kl = cur.k[left_x], ku = *u;
         if (ul != nullptr) {
             const std::int32_t kul = *ul;
@@ -311,9 +308,8 @@ void traverse(Ops ops,
             if (done + n > count)
                 throw std::runtime_error("more cells than the " + std::to_string(count) +
                                          " the header states");
-            const std::int32_t* up_here = nullptr;
-            const Prediction p =
-                predict(*cur, up.data(), x, left_x, left_up, last_k, choice, up_here);
+            const std::int32_t* up_here = nearest_up(up.data(), x);
+            const Prediction p = predict(*cur, x, left_x, up_here, left_up, last_k, choice);
             const std::int32_t residual = ops.sint(m.residual[static_cast<std::size_t>(p.cls)],
                                                    Ops::kDecoding ? 0 : cells[next].k - p.value);
             // A damaged stream can decode any residual: range bins beyond ±2^26 (ranges far
