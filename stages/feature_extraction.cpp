@@ -30,13 +30,11 @@ FeatureCounts DatasetFeatures::total() const {
 namespace {
 
 // Points within δ of the feature point (strictly, as compute_feature counts its support) among
-// the sorted hits of its radius query.
+// the hits of its radius query, in any order.
 std::uint32_t support_within(const std::vector<Neighbor>& hits, double delta) {
     const auto r = static_cast<float>(delta);
-    return static_cast<std::uint32_t>(
-        std::partition_point(hits.begin(), hits.end(),
-                             [&](const Neighbor& h) { return h.squared_dist < r * r; }) -
-        hits.begin());
+    return static_cast<std::uint32_t>(std::count_if(
+        hits.begin(), hits.end(), [&](const Neighbor& h) { return h.squared_dist < r * r; }));
 }
 
 }  // namespace
@@ -89,13 +87,15 @@ ScanFeatures describe_feature_sites(const Scan& scan,
             for (std::size_t k = range.begin(); k != range.end(); ++k) {
                 const std::uint32_t i =
                     k < n_interest ? sites.interest[k] : sites.uniform[k - n_interest];
-                sites.grid.radius_search(scan.points[i], reach, hits);
-                if (config.cover.min_support > 0 &&
-                    support_within(hits, delta) < config.cover.min_support) {
+                // Sorted only if the site has the support (most sites below it are dropped).
+                sites.grid.radius_search_unsorted(scan.points[i], reach, hits);
+                const std::uint32_t support = support_within(hits, delta);
+                if (config.cover.min_support > 0 && support < config.cover.min_support) {
                     // dropped below: not worth its normal, frame and descriptor
                     all[k].point_index = i;
-                    all[k].support = support_within(hits, delta);
+                    all[k].support = support;
                 } else {
+                    std::sort(hits.begin(), hits.end(), nearer);
                     all[k] = compute_feature(scan, i, hits, delta, config.descriptor);
                 }
                 all[k].kind = k < n_interest ? FeatureKind::kInterest : FeatureKind::kUniform;

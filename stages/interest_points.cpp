@@ -146,7 +146,8 @@ InterestPoints select_interest_points(const Scan& scan,
                           for (std::size_t k = range.begin(); k != range.end(); ++k) {
                               const std::uint32_t i = candidates[k];
                               const float a = strength[i];
-                              tree.radius_search(scan.points[i], radius, hits);
+                              // Whether any neighbour is stronger: the order does not matter.
+                              tree.radius_search_unsorted(scan.points[i], radius, hits);
                               bool best = true;
                               for (const Neighbor& h : hits) {
                                   const float b = strength[h.index];

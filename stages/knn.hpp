@@ -43,6 +43,14 @@ public:
     virtual void radius_search(const Point3f& query,
                                float radius_m,
                                std::vector<Neighbor>& out) const = 0;
+    /// The same points in any order (an index's own, fixed for a given query): for a caller
+    /// whose use of them does not depend on the order, or that sorts only some lists. By
+    /// default the sorted ones.
+    virtual void radius_search_unsorted(const Point3f& query,
+                                        float radius_m,
+                                        std::vector<Neighbor>& out) const {
+        radius_search(query, radius_m, out);
+    }
 };
 
 /// A 3D kd-tree over a point cloud that the caller keeps alive and unchanged.

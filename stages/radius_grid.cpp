@@ -57,6 +57,13 @@ RadiusGrid::RadiusGrid(const PointCloud& cloud, double cell_m) : cell_m_(cell_m)
 }
 
 void RadiusGrid::radius_search(const Point3f& q, float radius_m, std::vector<Neighbor>& out) const {
+    radius_search_unsorted(q, radius_m, out);
+    std::sort(out.begin(), out.end(), nearer);
+}
+
+void RadiusGrid::radius_search_unsorted(const Point3f& q,
+                                        float radius_m,
+                                        std::vector<Neighbor>& out) const {
     out.clear();
     if (entries_.empty()) return;
     const float r2 = radius_m * radius_m;
@@ -88,7 +95,6 @@ void RadiusGrid::radius_search(const Point3f& q, float radius_m, std::vector<Nei
                     if (d2 < r2) out.push_back({e.index, d2});
                 }
             }
-    std::sort(out.begin(), out.end(), nearer);
 }
 
 }  // namespace recur3d

@@ -31,6 +31,10 @@ public:
     void radius_search(const Point3f& query,
                        float radius_m,
                        std::vector<Neighbor>& out) const override;
+    /// The same points in the grid's order (cells, then point index), unsorted.
+    void radius_search_unsorted(const Point3f& query,
+                                float radius_m,
+                                std::vector<Neighbor>& out) const override;
 
 private:
     struct Entry {

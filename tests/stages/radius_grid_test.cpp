@@ -1,7 +1,7 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 // RadiusGrid against brute force (random clouds with duplicates, far from the world origin, radii
-// below, at and above the cell, the empty cloud) and against KdTree, result for result, on the
+// below, at and above the cell, the empty cloud; sorted and unsorted queries) and against KdTree, result for result, on the
 // real scans the feature sites use it on.
 #include "stages/radius_grid.hpp"
 
@@ -59,6 +59,10 @@ TEST(RadiusGrid, EqualsBruteForceOnRandomCloudsFarFromTheOrigin) {
                                          : Point3f(offset + Point3f(u(rng), u(rng), u(rng)));
             for (const float r : {0.0F, 0.05F, 0.15F, 0.3F, 0.7F}) {
                 grid.radius_search(q, r, hits);
+                expect_same(hits, brute_force(cloud, q, r));
+                // Unsorted: the same neighbours and distances once sorted.
+                grid.radius_search_unsorted(q, r, hits);
+                std::sort(hits.begin(), hits.end(), nearer);
                 expect_same(hits, brute_force(cloud, q, r));
             }
         }
