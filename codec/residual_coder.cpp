@@ -5,8 +5,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <mutex>
@@ -289,43 +291,57 @@ ResidualScan encode_residual(const PointCloud& world_points,
         double bits = 0.0;
     };
     std::vector<Option> options(af.size());
-    // The cheapest step (least bits, then the lowest index, so the choice does not depend on
-    // the order the steps finish in) and its quantisation, kept for the exact count below; the
-    // others are dropped as soon as they are beaten (at most one more alive than the pricing
-    // needs).
-    std::mutex best_mutex;
-    std::size_t best = af.size();
-    QuantizedScan best_q;
-    tbb::parallel_for(std::size_t{0}, af.size(), [&](std::size_t a) {
+    std::vector<std::size_t> meeting;  // the steps that meet the target, coarsest first
+    for (std::size_t a = af.size(); a-- > 0;) {
         Option& o = options[a];
         for (std::size_t s = 0; s < rf.size(); ++s)
             if (rep.already_covered + counts[a * rf.size() + s] >= needed) {
                 o.range_index = s;
                 o.meets = true;
             }
-        if (!o.meets) return;
-        const SphericalGrid g = make_grid(alpha_rad, af[a], rf[o.range_index]);
-        QuantizedScan q = quantize_polar(polar, g);
-        o.bits = cells_cost_bits(q.cells, g);
-        const std::lock_guard lock(best_mutex);
-        if (best == af.size() || o.bits < options[best].bits ||
-            (o.bits == options[best].bits && a < best)) {
-            best = a;
-            best_q = std::move(q);
+        if (o.meets) meeting.push_back(a);
+    }
+    // The cheapest step (least bits, then the lowest index, so the choice does not depend on
+    // the order the steps finish in) and its quantisation, kept for the exact count below; the
+    // others are dropped as soon as they are beaten (at most one more alive than the pricing
+    // needs). A count stops once it passes the least full price so far (or give_up_bits): it
+    // can then be neither the cheapest nor tied with it. Steps are taken in the order of
+    // `meeting` by as many workers as run at once: the coarser grids, cheaper to count and
+    // often the cheapest, set the bound early.
+    std::mutex best_mutex;
+    std::size_t best = af.size();
+    QuantizedScan best_q;
+    std::atomic<double> bound{give_up_bits};
+    std::atomic<std::size_t> next_step{0};
+    const auto workers = std::min<std::size_t>(
+        meeting.size(), static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+    tbb::parallel_for(std::size_t{0}, workers, [&](std::size_t) {
+        for (std::size_t m; (m = next_step.fetch_add(1)) < meeting.size();) {
+            const std::size_t a = meeting[m];
+            Option& o = options[a];
+            const SphericalGrid g = make_grid(alpha_rad, af[a], rf[o.range_index]);
+            QuantizedScan q = quantize_polar(polar, g);
+            o.bits = cells_cost_bits(q.cells, g, bound);
+            const std::lock_guard lock(best_mutex);
+            if (o.bits <= bound.load()) bound.store(o.bits);  // a full count: a new bound
+            if (best == af.size() || o.bits < options[best].bits ||
+                (o.bits == options[best].bits && a < best)) {
+                best = a;
+                best_q = std::move(q);
+            }
         }
     });
 
-    if (best != af.size()) {
-        rep.price_bits = options[best].bits;
-        if (options[best].bits >= give_up_bits) {
-            rep.given_up = true;
-            rep.angle_factor = af[best];
-            rep.range_factor = rf[options[best].range_index];
-            if (report != nullptr) *report = rep;
-            if (decoded != nullptr) decoded->clear();
-            return out;
-        }
+    if (best != af.size() && options[best].bits >= give_up_bits) {
+        // Every price reached the bound (a count may have stopped there): that bound is all
+        // the report says.
+        rep.price_bits = give_up_bits;
+        rep.given_up = true;
+        if (report != nullptr) *report = rep;
+        if (decoded != nullptr) decoded->clear();
+        return out;
     }
+    if (best != af.size()) rep.price_bits = options[best].bits;
 
     // The exact count on the decoded positions decides; a borderline estimate steps finer.
     std::size_t a = best == af.size() ? 0 : best;

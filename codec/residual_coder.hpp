@@ -73,8 +73,9 @@ struct ResidualReport {
     double angle_factor = 0.0;        ///< chosen steps, multiples of α and tan(α/2)
     double range_factor = 0.0;
     bool target_met = false;  ///< false: even the finest grid missed the target
-    double price_bits = 0.0;  ///< the coder's count of the grid the estimate chose (0: none met)
-    bool given_up = false;    ///< that price reached give_up_bits: nothing was coded
+    double price_bits = 0.0;  ///< the coder's count of the grid the estimate chose (0: none
+                              ///< met); give_up_bits when given up (the counts stop there)
+    bool given_up = false;    ///< every price reached give_up_bits: nothing was coded
 };
 
 /// A point in the sensor frame as the residual coder sees it: range (at least 1 mm, as

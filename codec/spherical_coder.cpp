@@ -31,6 +31,8 @@ struct EncodeOps {
     RangeEncoder& coder;
     static constexpr bool kDecoding = false;
     static constexpr bool kSkipRuns = false;
+    static constexpr bool kMayStop = false;
+    bool stop() const { return false; }
     int bit(BitModel& m, int b) {
         coder.encode(m, b);
         return b;
@@ -48,8 +50,14 @@ struct EncodeOps {
 template <bool SkipRuns>
 struct CountOps {
     BitCounter& coder;
+    const std::atomic<double>* stop_above = nullptr;  // null: count to the end
     static constexpr bool kDecoding = false;
     static constexpr bool kSkipRuns = SkipRuns;
+    static constexpr bool kMayStop = true;
+    bool stop() const {
+        return stop_above != nullptr &&
+               coder.bits() > stop_above->load(std::memory_order_relaxed);
+    }
     void zeros(BitModel& m, std::size_t n) { coder.encode_zeros(m, n); }
     int bit(BitModel& m, int b) {
         coder.encode(m, b);
@@ -69,6 +77,8 @@ struct DecodeOps {
     RangeDecoder& coder;
     static constexpr bool kDecoding = true;
     static constexpr bool kSkipRuns = false;
+    static constexpr bool kMayStop = false;
+    bool stop() const { return false; }
     int bit(BitModel& m, int) { return coder.decode(m); }
     bool exhausted() const { return coder.overrun(); }
     std::uint32_t uint(UIntModel& m, std::uint32_t) { return decode_uint(coder, m); }
@@ -250,6 +260,9 @@ void traverse(Ops ops,
         up[0] = cur;
         cur = oldest;
         cur->clear();
+        if constexpr (Ops::kMayStop) {
+            if (ops.stop()) return;  // a count past its bound: the caller discards it
+        }
         if constexpr (Ops::kDecoding) {
             // A corrupt header can claim millions of rows: stop at the end of the stream.
             if (ops.exhausted()) throw std::runtime_error("stream ends before its cells");
@@ -476,6 +489,14 @@ std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const Spheri
 double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid) {
     BitCounter counter;
     traverse(CountOps<true>{counter}, grid, cells, nullptr, cells.size());
+    return counter.bits();
+}
+
+double cells_cost_bits(std::span<const Cell> cells,
+                       const SphericalGrid& grid,
+                       const std::atomic<double>& stop_above) {
+    BitCounter counter;
+    traverse(CountOps<true>{counter, &stop_above}, grid, cells, nullptr, cells.size());
     return counter.bits();
 }
 

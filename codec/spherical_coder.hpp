@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <atomic>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -83,6 +84,14 @@ std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const Spheri
 
 /// The ideal cost in bits of encode_cells (same models, no bytes), for pricing choices.
 double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid);
+
+/// As cells_cost_bits, but the count stops once it exceeds `stop_above` (read at every row, so
+/// another thread may lower it): the result is the full cost if that is at most the bound at
+/// the end, else a partial cost above the bound it passed. The cost only grows row by row, so a
+/// choice of the least cost is the same as with full counts.
+double cells_cost_bits(std::span<const Cell> cells,
+                       const SphericalGrid& grid,
+                       const std::atomic<double>& stop_above);
 
 /// cells_cost_bits pricing every pixel one by one, as the encoder codes them: the reference the
 /// counter's shortcut over empty runs is tested against.

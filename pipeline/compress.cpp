@@ -127,11 +127,10 @@ std::optional<CodedScan> code_if_smaller(const Scan& scan,
                                 beat, &buckets, &reuse);
     if (coded.report.residual.given_up) {
         spdlog::debug(
-            "scan {}: {} instances {} B + residual priced at {:.0f} B (steps {}·α, {}·tan(α/2)) "
-            "against direct {} B: not coded",
+            "scan {}: {} instances {} B + residual priced at {:.0f} B or more at every step "
+            "tried, against direct {} B: not coded",
             scan.name, instances.size(), coded.instances.bytes.size(),
-            coded.report.residual.price_bits / 8.0, coded.report.residual.angle_factor,
-            coded.report.residual.range_factor, beat);
+            coded.report.residual.price_bits / 8.0, beat);
         return std::nullopt;
     }
     const std::size_t with = coded.instances.bytes.size() + coded.residual.bytes();

@@ -149,11 +149,16 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
         configs.push_back(one);
     }
     std::size_t counted = 0;
+    double least_single = std::numeric_limits<double>::infinity(), price_all = 0.0;
     for (const ResidualConfig& config : configs) {
         SCOPED_TRACE(config.angle_factors.size() == 1 ? config.angle_factors.front() : 0.0);
         ResidualReport rep;
         const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config, &rep);
         ASSERT_GT(rep.price_bits, 0.0);
+        if (config.angle_factors.size() == 1)
+            least_single = std::min(least_single, rep.price_bits);
+        else
+            price_all = rep.price_bits;
         EXPECT_FALSE(rep.given_up);
         EXPECT_LE(rep.price_bits, 8.0 * static_cast<double>(coded.bytes()));
         // Where the exact count kept the estimate's grid, the price is that grid's count.
@@ -173,6 +178,9 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
         EXPECT_EQ(again.bytes(), coded.bytes());
     }
     EXPECT_GE(counted, configs.size() / 2);
+    // The steps priced together (counts stop once they pass the least so far) choose the least
+    // of the prices each step has alone.
+    EXPECT_EQ(price_all, least_single);
 }
 
 // A coding of what instances leave, with what the whole scan's coding kept (ResidualReuse),

@@ -6,7 +6,9 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -160,6 +162,33 @@ TEST(SphericalCoder, PricingSkipsEmptyRunsExactly) {
             << "trial " << trial << ", " << cells.size() << " cells";
     }
     EXPECT_EQ(cells_cost_bits({}, grid), 0.0);
+}
+
+// A count with a bound: the full count when the bound is at least that (or infinite), else a
+// partial count above the bound and at most the full one, stopped before the end (a bound far
+// below gives less than the full count).
+TEST(SphericalCoder, BoundedPricingIsFullUpToTheBoundAndStopsAboveIt) {
+    std::mt19937 rng(11);
+    const double alpha = 1.0 * kPi / 180;
+    const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const PointCloud pts = box_scan(T, alpha, rng);
+    for (double f : {0.5, 1.0}) {
+        SCOPED_TRACE(f);
+        const SphericalGrid grid = make_grid(alpha, f, 1.5);
+        const QuantizedScan q = quantize_scan(pts, T, grid);
+        const double full = cells_cost_bits(q.cells, grid);
+        ASSERT_GT(full, 100.0);
+        const std::atomic<double> inf{std::numeric_limits<double>::infinity()}, at{full},
+            half{0.5 * full}, tiny{1.0};
+        EXPECT_EQ(cells_cost_bits(q.cells, grid, inf), full);
+        EXPECT_EQ(cells_cost_bits(q.cells, grid, at), full);
+        for (const std::atomic<double>* b : {&half, &tiny}) {
+            const double part = cells_cost_bits(q.cells, grid, *b);
+            EXPECT_GT(part, b->load());
+            EXPECT_LE(part, full);
+        }
+        EXPECT_LT(cells_cost_bits(q.cells, grid, tiny), 0.5 * full);
+    }
 }
 
 // Damaged streams throw or decode to cells inside the grid; they never read out of bounds.
