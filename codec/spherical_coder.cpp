@@ -55,8 +55,7 @@ struct CountOps {
     static constexpr bool kSkipRuns = SkipRuns;
     static constexpr bool kMayStop = true;
     bool stop() const {
-        return stop_above != nullptr &&
-               coder.bits() > stop_above->load(std::memory_order_relaxed);
+        return stop_above != nullptr && coder.bits() > stop_above->load(std::memory_order_relaxed);
     }
     void zeros(BitModel& m, std::size_t n) { coder.encode_zeros(m, n); }
     int bit(BitModel& m, int b) {

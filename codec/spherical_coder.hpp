@@ -11,8 +11,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <cstddef>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>

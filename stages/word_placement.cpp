@@ -211,10 +211,9 @@ Placement place_words(const Scan& scan,
     std::vector<PointCloud> rim_first(alphabet.words.size());
     for (std::size_t w = 0; w < alphabet.words.size(); ++w) {
         rim_first[w] = alphabet.words[w].points;
-        std::stable_sort(rim_first[w].begin(), rim_first[w].end(),
-                         [](const Point3f& x, const Point3f& y) {
-                             return x.squaredNorm() > y.squaredNorm();
-                         });
+        std::stable_sort(
+            rim_first[w].begin(), rim_first[w].end(),
+            [](const Point3f& x, const Point3f& y) { return x.squaredNorm() > y.squaredNorm(); });
     }
 
     // Per feature (slot f, so the result does not depend on the thread count): whether its

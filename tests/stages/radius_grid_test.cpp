@@ -1,8 +1,8 @@
 // SPDX-FileCopyrightText: 2026 recur3d authors
 // SPDX-License-Identifier: MIT
 // RadiusGrid against brute force (random clouds with duplicates, far from the world origin, radii
-// below, at and above the cell, the empty cloud; sorted and unsorted queries) and against KdTree, result for result, on the
-// real scans the feature sites use it on.
+// below, at and above the cell, the empty cloud; sorted and unsorted queries) and against KdTree,
+// result for result, on the real scans the feature sites use it on.
 #include "stages/radius_grid.hpp"
 
 #include <gtest/gtest.h>
