@@ -220,6 +220,26 @@ struct H5File::Impl {
         if (tmp_path.empty()) fail(object, "file is open read-only");
     }
 
+    // Creates the groups on the way to `p` that are missing (and `p` itself if `self`), each
+    // without modification times: HDF5's intermediate groups would take the default group
+    // properties, which store them, and the same content would then give other bytes a second
+    // later.
+    void make_groups(const std::string& p, bool self) const {
+        const Handle gcpl(check(H5Pcreate(H5P_GROUP_CREATE), p, "H5Pcreate"), H5Pclose);
+        check(H5Pset_obj_track_times(gcpl.get(), 0), p, "H5Pset_obj_track_times");
+        std::size_t pos = 0;
+        while (pos != std::string::npos) {
+            pos = p.find('/', pos + 1);
+            if (pos == std::string::npos && !self) break;
+            const std::string prefix = p.substr(0, pos);
+            if (exists(prefix)) continue;
+            const Handle group(
+                check(H5Gcreate2(file.get(), prefix.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                      p, "cannot create group " + prefix),
+                H5Gclose);
+        }
+    }
+
     bool exists(const std::string& object) const {
         const std::string p = normalized(object);
         if (p == "/") return true;
@@ -338,8 +358,8 @@ struct H5File::Impl {
             check(H5Screate_simple(static_cast<int>(hdims.size()), hdims.data(), nullptr), p,
                   "cannot create dataspace"),
             H5Sclose);
+        make_groups(p, false);
         const Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), p, "H5Pcreate"), H5Pclose);
-        check(H5Pset_create_intermediate_group(lcpl.get(), 1), p, "H5Pset_create_intermediate");
         const Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), p, "H5Pcreate"), H5Pclose);
         check(H5Pset_obj_track_times(dcpl.get(), 0), p, "H5Pset_obj_track_times");
         if (count * sizeof(T) >= kChunkMinBytes) {
@@ -499,14 +519,7 @@ void H5File::create_group(const std::string& path) {
         if (info.type != H5O_TYPE_GROUP) impl_->fail(p, "exists and is not a group");
         return;
     }
-    const Handle lcpl(impl_->check(H5Pcreate(H5P_LINK_CREATE), p, "H5Pcreate"), H5Pclose);
-    impl_->check(H5Pset_create_intermediate_group(lcpl.get(), 1), p, "H5Pset_create_intermediate");
-    const Handle gcpl(impl_->check(H5Pcreate(H5P_GROUP_CREATE), p, "H5Pcreate"), H5Pclose);
-    impl_->check(H5Pset_obj_track_times(gcpl.get(), 0), p, "H5Pset_obj_track_times");
-    const Handle group(
-        impl_->check(H5Gcreate2(impl_->file.get(), p.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT),
-                     p, "cannot create group"),
-        H5Gclose);
+    impl_->make_groups(p, true);
 }
 
 bool H5File::has(const std::string& path) const {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace recur3d::io {
@@ -312,6 +314,8 @@ TEST_F(Hdf5Test, SameContentGivesSameBytes) {
         f.commit();
     };
     write("one.h5");
+    // A second apart: an object header that stored its modification time would differ.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
     write("two.h5");
     EXPECT_EQ(read_bytes(file("one.h5")), read_bytes(file("two.h5")));
 }
