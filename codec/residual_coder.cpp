@@ -332,16 +332,18 @@ ResidualScan encode_residual(const PointCloud& world_points,
         }
     });
 
-    if (best != af.size() && options[best].bits >= give_up_bits) {
-        // Every price reached the bound (a count may have stopped there): that bound is all
-        // the report says.
-        rep.price_bits = give_up_bits;
-        rep.given_up = true;
-        if (report != nullptr) *report = rep;
-        if (decoded != nullptr) decoded->clear();
-        return out;
+    if (best != af.size()) {
+        if (options[best].bits >= give_up_bits) {
+            // Every price reached the bound (a count may have stopped there): that bound is
+            // all the report says.
+            rep.price_bits = give_up_bits;
+            rep.given_up = true;
+            if (report != nullptr) *report = rep;
+            if (decoded != nullptr) decoded->clear();
+            return out;
+        }
+        rep.price_bits = options[best].bits;
     }
-    if (best != af.size()) rep.price_bits = options[best].bits;
 
     // The exact count on the decoded positions decides; a borderline estimate steps finer.
     std::size_t a = best == af.size() ? 0 : best;

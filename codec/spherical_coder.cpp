@@ -31,8 +31,7 @@ struct EncodeOps {
     RangeEncoder& coder;
     static constexpr bool kDecoding = false;
     static constexpr bool kSkipRuns = false;
-    static constexpr bool kMayStop = false;
-    bool stop() const { return false; }
+    static constexpr bool stop() { return false; }
     int bit(BitModel& m, int b) {
         coder.encode(m, b);
         return b;
@@ -53,7 +52,6 @@ struct CountOps {
     const std::atomic<double>* stop_above = nullptr;  // null: count to the end
     static constexpr bool kDecoding = false;
     static constexpr bool kSkipRuns = SkipRuns;
-    static constexpr bool kMayStop = true;
     bool stop() const {
         return stop_above != nullptr && coder.bits() > stop_above->load(std::memory_order_relaxed);
     }
@@ -76,8 +74,7 @@ struct DecodeOps {
     RangeDecoder& coder;
     static constexpr bool kDecoding = true;
     static constexpr bool kSkipRuns = false;
-    static constexpr bool kMayStop = false;
-    bool stop() const { return false; }
+    static constexpr bool stop() { return false; }
     int bit(BitModel& m, int) { return coder.decode(m); }
     bool exhausted() const { return coder.overrun(); }
     std::uint32_t uint(UIntModel& m, std::uint32_t) { return decode_uint(coder, m); }
@@ -259,9 +256,7 @@ void traverse(Ops ops,
         up[0] = cur;
         cur = oldest;
         cur->clear();
-        if constexpr (Ops::kMayStop) {
-            if (ops.stop()) return;  // a count past its bound: the caller discards it
-        }
+        if (ops.stop()) return;  // a count past its bound: the caller discards it
         if constexpr (Ops::kDecoding) {
             // A corrupt header can claim millions of rows: stop at the end of the stream.
             if (ops.exhausted()) throw std::runtime_error("stream ends before its cells");
@@ -485,24 +480,31 @@ std::vector<std::uint8_t> encode_cells(std::span<const Cell> cells, const Spheri
     return enc.finish();
 }
 
-double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid) {
+namespace {
+
+template <bool SkipRuns>
+double count_bits(std::span<const Cell> cells,
+                  const SphericalGrid& grid,
+                  const std::atomic<double>* stop_above) {
     BitCounter counter;
-    traverse(CountOps<true>{counter}, grid, cells, nullptr, cells.size());
+    traverse(CountOps<SkipRuns>{counter, stop_above}, grid, cells, nullptr, cells.size());
     return counter.bits();
+}
+
+}  // namespace
+
+double cells_cost_bits(std::span<const Cell> cells, const SphericalGrid& grid) {
+    return count_bits<true>(cells, grid, nullptr);
 }
 
 double cells_cost_bits(std::span<const Cell> cells,
                        const SphericalGrid& grid,
                        const std::atomic<double>& stop_above) {
-    BitCounter counter;
-    traverse(CountOps<true>{counter, &stop_above}, grid, cells, nullptr, cells.size());
-    return counter.bits();
+    return count_bits<true>(cells, grid, &stop_above);
 }
 
 double cells_cost_bits_every_pixel(std::span<const Cell> cells, const SphericalGrid& grid) {
-    BitCounter counter;
-    traverse(CountOps<false>{counter}, grid, cells, nullptr, cells.size());
-    return counter.bits();
+    return count_bits<false>(cells, grid, nullptr);
 }
 
 std::vector<Cell> decode_cells(std::span<const std::uint8_t> bytes,

@@ -225,14 +225,17 @@ struct H5File::Impl {
     // properties, which store them, and the same content would then give other bytes a second
     // later.
     void make_groups(const std::string& p, bool self) const {
-        const Handle gcpl(check(H5Pcreate(H5P_GROUP_CREATE), p, "H5Pcreate"), H5Pclose);
-        check(H5Pset_obj_track_times(gcpl.get(), 0), p, "H5Pset_obj_track_times");
+        Handle gcpl;  // made for the first missing group; every group below it is missing too
         std::size_t pos = 0;
         while (pos != std::string::npos) {
             pos = p.find('/', pos + 1);
             if (pos == std::string::npos && !self) break;
             const std::string prefix = p.substr(0, pos);
-            if (exists(prefix)) continue;
+            if (gcpl.get() < 0) {
+                if (exists(prefix)) continue;
+                gcpl = Handle(check(H5Pcreate(H5P_GROUP_CREATE), p, "H5Pcreate"), H5Pclose);
+                check(H5Pset_obj_track_times(gcpl.get(), 0), p, "H5Pset_obj_track_times");
+            }
             const Handle group(
                 check(H5Gcreate2(file.get(), prefix.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
                       p, "cannot create group " + prefix),

@@ -232,8 +232,9 @@ void encode_placing(const Dataset& data,
         w.candidates = p.candidates;
         w.fitting = p.fitting;
         w.instances = std::move(p.instances);
-        if (w.instances.empty() || config.codec.cross_scan) reuse = {};  // no second coding here
-        if (!w.instances.empty() && !config.codec.cross_scan) {
+        if (w.instances.empty() || config.codec.cross_scan) {
+            reuse = {};  // no second coding here
+        } else {
             std::optional<CodedScan> coded =
                 code_if_smaller(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
                                 encoder.alphabet(), w.instances, w.direct, *buckets, reuse);

@@ -90,7 +90,7 @@ ScanFeatures describe_feature_sites(const Scan& scan,
                 // Sorted only if the site has the support (most sites below it are dropped).
                 sites.grid.radius_search_unsorted(scan.points[i], reach, hits);
                 const std::uint32_t support = support_within(hits, delta);
-                if (config.cover.min_support > 0 && support < config.cover.min_support) {
+                if (support < config.cover.min_support) {
                     // dropped below: not worth its normal, frame and descriptor
                     all[k].point_index = i;
                     all[k].support = support;
