@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <string>
@@ -99,79 +100,37 @@ QuantizedScan quantize_polar(std::span<const Polar> pts, const SphericalGrid& g)
     return q;
 }
 
-// Points within σ_i of their own cell's centre, for every angular step of `angle_factors` and
-// range step of `range_factors`: counts[a·|range_factors| + s]. The distance from the angles to
-// the pixel centre and the two ranges, d² = (r − r̂)² + 2·r·r̂·(1 − cos γ), with 1 − cos γ from
-// the small angle differences (series to the fourth order: the steps are below 0.03 rad) and
-// r̂ = r·e^δ, δ = k·Δρ − ln r: an estimate for choosing the steps (the exact decoded positions
-// decide after). The range terms depend on the range step only and the angular gap on the
-// angular step only, so one pass over the points computes each once. Integer counts: the same
-// whatever the thread count.
-std::vector<std::size_t> inliers_per_step(std::span<const Polar> pts,
-                                          std::span<const double> sigmas,
-                                          double alpha_rad,
-                                          std::span<const double> angle_factors,
-                                          std::span<const double> range_factors) {
-    struct Angular {
-        double az_step, el_step;
-        std::int32_t columns, rows;
-    };
-    std::vector<Angular> grids;
-    for (double f : angle_factors) {
-        const SphericalGrid g = make_grid(alpha_rad, f, 1.0);
-        grids.push_back({g.azimuth_step_rad, g.elevation_step_rad, g.columns(), g.rows()});
-    }
-    std::vector<double> steps;
-    for (double f : range_factors) steps.push_back(f * std::tan(0.5 * alpha_rad));
-    const std::size_t na = grids.size(), ns = steps.size();
-    const auto one_minus_cos = [](double x) {
-        const double x2 = x * x;
-        return x2 * (0.5 - x2 / 24.0);
-    };
-    using Counts = std::vector<std::size_t>;
-    return tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, pts.size(), 2048), Counts(na * ns, 0),
-        [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
-            // Local copies: the counts' stores could alias the captured sizes, which would then
-            // be reloaded in the inner loop and keep it from vectorising.
-            const std::size_t n_a = na, n_s = ns;
-            std::vector<double> dr2(n_s), scale(n_s);
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                const Polar& p = pts[i];
-                for (std::size_t s = 0; s < n_s; ++s) {
-                    const double delta =
-                        round_even(p.log_range / steps[s]) * steps[s] - p.log_range;
-                    const double ratio = 1.0 + delta * (1.0 + delta * (0.5 + delta / 6.0));  // e^δ
-                    const double dr = p.range * (ratio - 1.0);
-                    dr2[s] = dr * dr;
-                    scale[s] = 2.0 * p.range * p.range * ratio;
-                }
-                const double s2 = sigmas[i] * sigmas[i];
-                for (std::size_t a = 0; a < n_a; ++a) {
-                    const Angular& g = grids[a];
-                    const std::int32_t col = std::clamp(
-                        floor_nonnegative((p.azimuth + kPi) / g.az_step), 0, g.columns - 1);
-                    const std::int32_t row = std::clamp(
-                        floor_nonnegative((p.elevation + 0.5 * kPi) / g.el_step), 0, g.rows - 1);
-                    const double d_az = p.azimuth - (-kPi + (col + 0.5) * g.az_step);
-                    const double d_el = p.elevation - (-0.5 * kPi + (row + 0.5) * g.el_step);
-                    // cos(el_c) = cos(el − Δel) = cos el·cos Δel + sin el·sin Δel
-                    //           ≈ cos el + sin el·Δel
-                    const double cos_el_c =
-                        p.cos_elevation * (1.0 - 0.5 * d_el * d_el) + p.sin_elevation * d_el;
-                    const double gap =
-                        one_minus_cos(d_el) + p.cos_elevation * cos_el_c * one_minus_cos(d_az);
-                    std::size_t* row_counts = acc.data() + a * n_s;
-                    for (std::size_t s = 0; s < n_s; ++s)
-                        row_counts[s] += dr2[s] + scale[s] * gap <= s2 ? 1 : 0;
-                }
-            }
-            return acc;
-        },
-        [](Counts a, const Counts& b) {
-            for (std::size_t s = 0; s < a.size(); ++s) a[s] += b[s];
-            return a;
-        });
+// Two doubles, and two counts, in one vector register (SSE2, NEON): GCC's and Clang's vector
+// extensions, whose operations are the scalar IEEE ones lane by lane (with -ffp-contract=off),
+// so two points at a time give the bits of one at a time. A comparison gives −1 where it holds.
+using Pair = double __attribute__((vector_size(16)));
+using Lanes = std::int64_t __attribute__((vector_size(16)));
+
+Pair select(Lanes where, Pair a, Pair b) {
+    return reinterpret_cast<Pair>((reinterpret_cast<Lanes>(a) & where) |
+                                  (reinterpret_cast<Lanes>(b) & ~where));
+}
+
+// round_even of both lanes.
+Pair round_even(Pair x) {
+    constexpr double kTwo52 = 4503599627370496.0;
+    const Lanes sign = {std::numeric_limits<std::int64_t>::min(),
+                        std::numeric_limits<std::int64_t>::min()};
+    const Pair a = reinterpret_cast<Pair>(reinterpret_cast<Lanes>(x) & ~sign);
+    const Pair rounded = reinterpret_cast<Pair>(reinterpret_cast<Lanes>((a + kTwo52) - kTwo52) |
+                                                (reinterpret_cast<Lanes>(x) & sign));
+    return select(a < kTwo52, rounded, x);
+}
+
+// std::clamp(floor_nonnegative(x), 0, last) for x < 2^31, as doubles: x rounded to an integer
+// and stepped down where that rounded up is ⌊x⌋ (the truncation for x ≥ 0; below 0 both give 0
+// after the clamp).
+Pair floor_clamped(Pair x, Pair last) {
+    constexpr double kTwo52 = 4503599627370496.0;
+    Pair t = (x + kTwo52) - kTwo52;
+    t = select(t > x, t - 1.0, t);
+    t = select(t < 0.0, Pair{0.0, 0.0}, t);
+    return select(t > last, last, t);
 }
 
 // Bands of whole rows with at least `band_cells` cells each (the last may have fewer).
@@ -189,6 +148,104 @@ std::vector<std::pair<std::size_t, std::size_t>> band_ranges(std::span<const Cel
 }
 
 }  // namespace
+
+// d² = (r − r̂)² + 2·r·r̂·(1 − cos γ), with 1 − cos γ from the small angle differences (series to
+// the fourth order: the steps are below 0.03 rad) and r̂ = r·e^δ, δ = k·Δρ − ln r. The range
+// terms depend on the range step only and the angular gap on the angular step only, so one pass
+// over the points computes each once, two points at a time (Pair).
+std::vector<std::size_t> inliers_per_step(std::span<const PolarPoint> pts,
+                                          std::span<const double> sigmas,
+                                          double alpha_rad,
+                                          std::span<const double> angle_factors,
+                                          std::span<const double> range_factors) {
+    struct Angular {
+        double az_step, el_step;
+        std::int32_t columns, rows;
+    };
+    std::vector<Angular> grids;
+    for (double f : angle_factors) {
+        const SphericalGrid g = make_grid(alpha_rad, f, 1.0);
+        grids.push_back({g.azimuth_step_rad, g.elevation_step_rad, g.columns(), g.rows()});
+    }
+    std::vector<double> steps;
+    for (double f : range_factors) steps.push_back(f * std::tan(0.5 * alpha_rad));
+    const std::size_t na = grids.size(), ns = steps.size();
+    const auto one_minus_cos = [](Pair x) {
+        const Pair x2 = x * x;
+        return x2 * (0.5 - x2 / 24.0);
+    };
+    using Counts = std::vector<Lanes>;
+    const Counts lane_counts = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, pts.size(), 2048), Counts(na * ns, Lanes{}),
+        [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
+            // A block of points in pairs, field by field; a missing last point never counts.
+            constexpr std::size_t kPairs = 32;
+            Pair range[kPairs], log_range[kPairs], az[kPairs], el[kPairs], cos_el[kPairs],
+                sin_el[kPairs], s2[kPairs], gap[kPairs];
+            std::vector<Pair> dr2(ns * kPairs), scale(ns * kPairs);
+            for (std::size_t b = r.begin(); b < r.end(); b += 2 * kPairs) {
+                const std::size_t n = std::min(r.end() - b, 2 * kPairs), pairs = (n + 1) / 2;
+                for (std::size_t j = 0; j < pairs; ++j)
+                    for (std::size_t l = 0; l < 2; ++l) {
+                        const std::size_t i = b + 2 * j + l;
+                        const Polar p = i < b + n ? pts[i] : Polar{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+                        range[j][l] = p.range;
+                        log_range[j][l] = p.log_range;
+                        az[j][l] = p.azimuth;
+                        el[j][l] = p.elevation;
+                        cos_el[j][l] = p.cos_elevation;
+                        sin_el[j][l] = p.sin_elevation;
+                        s2[j][l] = i < b + n ? sigmas[i] * sigmas[i]
+                                             : -std::numeric_limits<double>::infinity();
+                    }
+                for (std::size_t s = 0; s < ns; ++s) {
+                    const Pair step = {steps[s], steps[s]};
+                    for (std::size_t j = 0; j < pairs; ++j) {
+                        const Pair delta = round_even(log_range[j] / step) * step - log_range[j];
+                        const Pair ratio =
+                            1.0 + delta * (1.0 + delta * (0.5 + delta / 6.0));  // e^δ
+                        const Pair dr = range[j] * (ratio - 1.0);
+                        dr2[s * kPairs + j] = dr * dr;
+                        scale[s * kPairs + j] = 2.0 * range[j] * range[j] * ratio;
+                    }
+                }
+                for (std::size_t a = 0; a < na; ++a) {
+                    const Angular& g = grids[a];
+                    const Pair az_step = {g.az_step, g.az_step}, el_step = {g.el_step, g.el_step};
+                    const Pair last_col = {g.columns - 1.0, g.columns - 1.0};
+                    const Pair last_row = {g.rows - 1.0, g.rows - 1.0};
+                    for (std::size_t j = 0; j < pairs; ++j) {
+                        const Pair col = floor_clamped((az[j] + kPi) / az_step, last_col);
+                        const Pair row = floor_clamped((el[j] + 0.5 * kPi) / el_step, last_row);
+                        const Pair d_az = az[j] - (-kPi + (col + 0.5) * az_step);
+                        const Pair d_el = el[j] - (-0.5 * kPi + (row + 0.5) * el_step);
+                        // cos(el_c) = cos(el − Δel) = cos el·cos Δel + sin el·sin Δel
+                        //           ≈ cos el + sin el·Δel
+                        const Pair cos_el_c =
+                            cos_el[j] * (1.0 - 0.5 * d_el * d_el) + sin_el[j] * d_el;
+                        gap[j] = one_minus_cos(d_el) + cos_el[j] * cos_el_c * one_minus_cos(d_az);
+                    }
+                    for (std::size_t s = 0; s < ns; ++s) {
+                        const Pair* d = dr2.data() + s * kPairs;
+                        const Pair* sc = scale.data() + s * kPairs;
+                        Lanes c = {};
+                        for (std::size_t j = 0; j < pairs; ++j)  // a lane that holds is −1
+                            c -= d[j] + sc[j] * gap[j] <= s2[j];
+                        acc[a * ns + s] += c;
+                    }
+                }
+            }
+            return acc;
+        },
+        [](Counts a, const Counts& b) {
+            for (std::size_t k = 0; k < a.size(); ++k) a[k] += b[k];
+            return a;
+        });
+    std::vector<std::size_t> counts(na * ns);
+    for (std::size_t k = 0; k < counts.size(); ++k)
+        counts[k] = static_cast<std::size_t>(lane_counts[k][0] + lane_counts[k][1]);
+    return counts;
+}
 
 ResidualScan encode_residual(const PointCloud& world_points,
                              std::span<const std::uint8_t> covered,

@@ -89,6 +89,18 @@ struct PolarPoint {
     double sin_elevation;
 };
 
+/// encode_residual's inlier estimate: of the points `pts` (σ_i in `sigmas`), how many lie within
+/// σ_i of their own cell's centre at each angular step angle_factors[a]·α and range step
+/// range_factors[s]·tan(α/2): counts[a·|range_factors| + s]. An estimate for choosing the steps
+/// (the decoded positions decide after): the distance from a point to its cell's centre to the
+/// fourth order in the angles and the third in the range step. Integer counts, the same whatever
+/// the thread count.
+std::vector<std::size_t> inliers_per_step(std::span<const PolarPoint> pts,
+                                          std::span<const double> sigmas,
+                                          double alpha_rad,
+                                          std::span<const double> angle_factors,
+                                          std::span<const double> range_factors);
+
 /// What an encode_residual of a whole scan (nothing covered) keeps for a later one that codes
 /// what instances leave of the same scan: every point's polar coordinates and the inlier
 /// estimate's counts per step. The counts are sums over the points, so the later coding

@@ -123,6 +123,75 @@ TEST(ResidualCoder, CellsEqualQuantizeScanAndInliersEqualABruteForceCount) {
     }
 }
 
+// The inlier estimate, two points at a time, against the same formulas one point and one step at
+// a time with the library's rounding (std::nearbyint, std::floor): random points, points on the
+// cells' edges (where ⌊·⌋ and the clamps decide) and at the poles and the seam, in clouds of
+// sizes around the block and pair boundaries.
+TEST(ResidualCoder, InlierEstimateEqualsOnePointAtATime) {
+    const double alpha = 0.0087;
+    const std::vector<double> af{0.4, 0.5, 0.7, 1.0, 1.2};
+    const std::vector<double> rf{0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0};  // odd: a padded pair
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto polar = [](double range, double az, double el) {
+        return PolarPoint{range, std::log(range), az, el, std::cos(el), std::sin(el)};
+    };
+    std::vector<PolarPoint> all;
+    std::vector<double> all_sigma;
+    for (int i = 0; i < 3000; ++i) {
+        const double range = 0.3 * std::pow(300.0, u(rng));
+        double az = -kPi + 2.0 * kPi * u(rng), el = -0.5 * kPi + kPi * u(rng);
+        if (i % 5 == 1) az = -kPi + std::floor(u(rng) * 200.0) * af[i % af.size()] * alpha;
+        if (i % 5 == 2) el = -0.5 * kPi + std::floor(u(rng) * 100.0) * af[i % af.size()] * alpha;
+        if (i % 97 == 3) az = kPi;
+        if (i % 89 == 4) el = (i % 2 ? 0.5 : -0.5) * kPi;
+        all.push_back(polar(range, az, el));
+        all_sigma.push_back((0.3 + 2.0 * u(rng)) * range * std::tan(0.5 * alpha));
+    }
+    const auto one_at_a_time = [&](std::size_t n) {
+        std::vector<std::size_t> counts(af.size() * rf.size(), 0);
+        const auto omc = [](double x) { return x * x * (0.5 - x * x / 24.0); };
+        for (std::size_t i = 0; i < n; ++i) {
+            const PolarPoint& p = all[i];
+            for (std::size_t a = 0; a < af.size(); ++a) {
+                const SphericalGrid g = make_grid(alpha, af[a], 1.0);
+                const int col =
+                    std::clamp(static_cast<int>(std::floor((p.azimuth + kPi) / g.azimuth_step_rad)),
+                               0, g.columns() - 1);
+                const int row = std::clamp(
+                    static_cast<int>(std::floor((p.elevation + 0.5 * kPi) / g.elevation_step_rad)),
+                    0, g.rows() - 1);
+                const double d_az = p.azimuth - (-kPi + (col + 0.5) * g.azimuth_step_rad);
+                const double d_el = p.elevation - (-0.5 * kPi + (row + 0.5) * g.elevation_step_rad);
+                const double cos_el_c =
+                    p.cos_elevation * (1.0 - 0.5 * d_el * d_el) + p.sin_elevation * d_el;
+                const double gap = omc(d_el) + p.cos_elevation * cos_el_c * omc(d_az);
+                for (std::size_t s = 0; s < rf.size(); ++s) {
+                    const double step = rf[s] * std::tan(0.5 * alpha);
+                    const double delta = std::nearbyint(p.log_range / step) * step - p.log_range;
+                    const double ratio = 1.0 + delta * (1.0 + delta * (0.5 + delta / 6.0));
+                    const double dr = p.range * (ratio - 1.0);
+                    const double scale = 2.0 * p.range * p.range * ratio;
+                    if (dr * dr + scale * gap <= all_sigma[i] * all_sigma[i])
+                        ++counts[a * rf.size() + s];
+                }
+            }
+        }
+        return counts;
+    };
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{63},
+                          std::size_t{64}, std::size_t{65}, std::size_t{129}, all.size()}) {
+        const std::vector<std::size_t> expected = one_at_a_time(n);
+        const std::vector<std::size_t> counts =
+            inliers_per_step(std::span(all).first(n), std::span(all_sigma).first(n), alpha, af, rf);
+        EXPECT_EQ(counts, expected) << n << " points";
+        if (n == all.size()) {  // neither all nor none inside: the comparisons decide
+            EXPECT_GT(*std::max_element(counts.begin(), counts.end()), n / 2);
+            EXPECT_LT(*std::min_element(counts.begin(), counts.end()), n / 2);
+        }
+    }
+}
+
 // The price the report gives is the coder's own count of the cells the estimate chose (here from
 // quantize_scan, independently of the rate control), the coded bands take at least that many
 // bits, and a residual is given up exactly when that price reaches give_up_bits: at each angular
