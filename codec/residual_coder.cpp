@@ -256,7 +256,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              ResidualReport* report,
                              PointCloud* decoded,
                              double give_up_bits,
-                             ResidualReuse* reuse) {
+                             ResidualReuse* reuse,
+                             const std::function<void(double)>& on_priced) {
     if (covered.size() != world_points.size() || sigmas.size() != world_points.size())
         throw std::invalid_argument("encode_residual: covered and sigmas must match the points");
     ResidualReport rep;
@@ -400,6 +401,7 @@ ResidualScan encode_residual(const PointCloud& world_points,
             return out;
         }
         rep.price_bits = options[best].bits;
+        if (on_priced) on_priced(rep.price_bits);
     }
 
     // The exact count on the decoded positions decides; a borderline estimate steps finer.

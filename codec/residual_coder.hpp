@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <stdexcept>
@@ -132,7 +133,10 @@ struct ResidualReuse {
 /// The coded bands take at least that count (their models restart), so a residual given up
 /// would not have been cheaper, unless the exact inlier count had stepped to a finer grid.
 /// `reuse`: used if it was made for this scan (ResidualReuse), else filled when nothing is
-/// covered.
+/// covered. `on_priced`, if given, is called with the price (bits) of the grid the estimate
+/// chose as soon as that is known, before the exact inlier count and the coding: a caller can
+/// start what needs only the price. It is not called when no grid meets the target (none is
+/// priced), when nothing is to be coded, or when the residual is given up.
 ResidualScan encode_residual(const PointCloud& world_points,
                              std::span<const std::uint8_t> covered,
                              std::span<const double> sigmas,
@@ -142,7 +146,8 @@ ResidualScan encode_residual(const PointCloud& world_points,
                              ResidualReport* report = nullptr,
                              PointCloud* decoded = nullptr,
                              double give_up_bits = std::numeric_limits<double>::infinity(),
-                             ResidualReuse* reuse = nullptr);
+                             ResidualReuse* reuse = nullptr,
+                             const std::function<void(double)>& on_priced = {});
 
 /// The decoded points of a coded residual, bands in parallel, in cell order. Throws
 /// std::runtime_error naming the band if a stream is inconsistent.

@@ -390,7 +390,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           std::span<const Instance> instances,
                           std::optional<std::size_t> beat_bytes,
                           const SphericalBuckets* buckets,
-                          codec::ResidualReuse* reuse) {
+                          codec::ResidualReuse* reuse,
+                          const std::function<void(double)>& on_priced) {
     if (sigmas.size() != scan.points.size())
         throw std::invalid_argument("code_scan_alone: one σ per point expected");
     CodedScan c;
@@ -415,9 +416,9 @@ CodedScan code_scan_alone(const Scan& scan,
     const double give_up_bits = beat_bytes ? 8.0 * (static_cast<double>(*beat_bytes) -
                                                     static_cast<double>(c.instances.bytes.size()))
                                            : std::numeric_limits<double>::infinity();
-    c.residual =
-        codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor, alpha_rad,
-                               config.residual, &c.report.residual, nullptr, give_up_bits, reuse);
+    c.residual = codec::encode_residual(scan.points, covered, sigmas, scan.T_world_sensor,
+                                        alpha_rad, config.residual, &c.report.residual, nullptr,
+                                        give_up_bits, reuse, on_priced);
     c.report.residual_bytes = c.residual.bytes();
     return c;
 }

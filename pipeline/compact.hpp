@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -136,7 +137,8 @@ struct CodedScan {
 /// then the points the instances explain are found from the instances' points through them
 /// instead of through a tree of those points (the same answer, in less time). `reuse`: kept by
 /// the scan's direct coding (no instances) and used by its coding with instances, which then
-/// need not recompute what the two share (codec::ResidualReuse; the same result).
+/// need not recompute what the two share (codec::ResidualReuse; the same result). `on_priced`:
+/// called with the residual's price once it is known (codec::encode_residual's).
 CodedScan code_scan_alone(const Scan& scan,
                           std::span<const double> sigmas,
                           double alpha_rad,
@@ -146,7 +148,8 @@ CodedScan code_scan_alone(const Scan& scan,
                           std::span<const Instance> instances = {},
                           std::optional<std::size_t> beat_bytes = std::nullopt,
                           const SphericalBuckets* buckets = nullptr,
-                          codec::ResidualReuse* reuse = nullptr);
+                          codec::ResidualReuse* reuse = nullptr,
+                          const std::function<void(double)>& on_priced = {});
 
 /// Builds the compact file of a data set in memory (a CompactEncoder fed scan by scan).
 CompactResult compress_model(const CompactInput& input, const CodecConfig& config);

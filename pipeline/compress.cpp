@@ -10,6 +10,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
@@ -195,31 +196,55 @@ void encode_placing(const Dataset& data,
             return dt;
         };
         // The direct coding (the price of a point, hence the support a feature needs to pay)
-        // and the features' sites, which need no price, side by side. The direct coding keeps
-        // what the coding with instances can reuse.
+        // and the features' sites, which need no price, side by side; the features are
+        // described once both the sites and the direct coding's price are known, while that
+        // coding checks its inliers and codes its bands. The direct coding keeps what the
+        // coding with instances can reuse.
+        PlacementConfig place;
+        place.coverage_sigmas = config.codec.coverage_sigmas;
+        place.min_fit = config.codec.place_min_fit;
+        place.bits_per_instance = config.codec.place_instance_bits;
+        const auto price_points = [&](double bits) {
+            place.bits_per_point = std::max(
+                bits / static_cast<double>(std::max<std::size_t>(scan.points.size(), 1)), 0.01);
+        };
         std::optional<FeatureSites> sites;
+        std::vector<Feature> f;
+        std::atomic<int> ready{0};   // of the sites and the price
+        bool priced = false;         // by the direct coding's price (else by its bytes, below)
+        tbb::task_group describing;  // after what it captures: waited for before they go
+        const auto describe_when_ready = [&] {
+            if (ready.fetch_add(1) != 1) return;  // the second of the two starts it
+            describing.run([&] {
+                FeatureConfig fc = features;
+                fc.cover.min_support =
+                    std::max(fc.cover.min_support, static_cast<unsigned>(min_gain(place)));
+                f = describe_feature_sites(scan, *sites, static_cast<std::uint32_t>(s), fc)
+                        .features;
+                sites.reset();
+            });
+        };
+        const auto on_priced = [&](double bits) {
+            price_points(bits);
+            priced = true;
+            describe_when_ready();
+        };
         codec::ResidualReuse reuse;
         tbb::parallel_invoke(
             [&] {
                 w.direct = code_scan_alone(scan, sigmas, in.sigma_alpha[s], in.lambda, config.codec,
-                                           nullptr, {}, std::nullopt, nullptr, &reuse);
+                                           nullptr, {}, std::nullopt, nullptr, &reuse, on_priced);
             },
-            [&] { sites.emplace(find_feature_sites(scan, features)); });
+            [&] {
+                sites.emplace(find_feature_sites(scan, features));
+                describe_when_ready();
+            });
+        if (!priced) {  // no grid was priced: the bits of the direct coding's bands
+            price_points(8.0 * static_cast<double>(w.direct.residual.bytes()));
+            describe_when_ready();
+        }
         const double direct_s = lap();
-        PlacementConfig place;
-        place.coverage_sigmas = config.codec.coverage_sigmas;
-        place.min_fit = config.codec.place_min_fit;
-        place.bits_per_point =
-            std::max(8.0 * static_cast<double>(w.direct.residual.bytes()) /
-                         static_cast<double>(std::max<std::size_t>(scan.points.size(), 1)),
-                     0.01);
-        place.bits_per_instance = config.codec.place_instance_bits;
-        FeatureConfig fc = features;
-        fc.cover.min_support =
-            std::max(fc.cover.min_support, static_cast<unsigned>(min_gain(place)));
-        const std::vector<Feature> f =
-            describe_feature_sites(scan, *sites, static_cast<std::uint32_t>(s), fc).features;
-        sites.reset();
+        describing.wait();
         const double features_s = lap();
         // The scan's points in buckets serve the placing and, if instances are kept, finding
         // what their coded points explain.
@@ -246,8 +271,8 @@ void encode_placing(const Dataset& data,
             }
         }
         spdlog::debug(
-            "scan {}: coded directly and features' sites {:.3f} s, features {:.3f} s, placing "
-            "{:.3f} s, coded with instances {:.3f} s",
+            "scan {}: coded directly and features' sites {:.3f} s, features (after that) {:.3f} s, "
+            "placing {:.3f} s, coded with instances {:.3f} s",
             scan.name, direct_s, features_s, place_s, lap());
         const std::lock_guard lock(progress_mutex);
         progress.update(++done);

@@ -21,6 +21,7 @@ namespace recur3d::codec {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kNoBound = std::numeric_limits<double>::infinity();
 
 TEST(DetMath, RoundEvenIsNearbyintInTheDefaultMode) {
     ASSERT_EQ(std::fegetround(), FE_TONEAREST);
@@ -195,7 +196,8 @@ TEST(ResidualCoder, InlierEstimateEqualsOnePointAtATime) {
 // The price the report gives is the coder's own count of the cells the estimate chose (here from
 // quantize_scan, independently of the rate control), the coded bands take at least that many
 // bits, and a residual is given up exactly when that price reaches give_up_bits: at each angular
-// step alone and at all of them, with a quarter of the points covered.
+// step alone and at all of them, with a quarter of the points covered. The price is handed to
+// on_priced once, before the residual is coded, and not when it is given up.
 TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
     std::mt19937 rng(17);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -222,8 +224,12 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
     for (const ResidualConfig& config : configs) {
         SCOPED_TRACE(config.angle_factors.size() == 1 ? config.angle_factors.front() : 0.0);
         ResidualReport rep;
-        const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config, &rep);
+        std::vector<double> handed;
+        const auto hand = [&handed](double bits) { handed.push_back(bits); };
+        const ResidualScan coded = encode_residual(pts, covered, sigma, T, alpha, config, &rep,
+                                                   nullptr, kNoBound, nullptr, hand);
         ASSERT_GT(rep.price_bits, 0.0);
+        EXPECT_EQ(handed, std::vector<double>{rep.price_bits});
         if (config.angle_factors.size() == 1)
             least_single = std::min(least_single, rep.price_bits);
         else
@@ -236,9 +242,11 @@ TEST(ResidualCoder, GivesUpExactlyAtItsPriceWhichTheBandsExceed) {
         };
         if (rep.price_bits == counts(coded.grid)) ++counted;
         ResidualReport at, above;
-        const ResidualScan none =
-            encode_residual(pts, covered, sigma, T, alpha, config, &at, nullptr, rep.price_bits);
+        handed.clear();
+        const ResidualScan none = encode_residual(pts, covered, sigma, T, alpha, config, &at,
+                                                  nullptr, rep.price_bits, nullptr, hand);
         EXPECT_TRUE(at.given_up);
+        EXPECT_TRUE(handed.empty());
         EXPECT_TRUE(none.bands.empty());
         EXPECT_EQ(at.price_bits, rep.price_bits);
         const ResidualScan again = encode_residual(pts, covered, sigma, T, alpha, config, &above,
