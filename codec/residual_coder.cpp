@@ -106,6 +106,8 @@ QuantizedScan quantize_polar(std::span<const Polar> pts, const SphericalGrid& g)
 using Pair = double __attribute__((vector_size(16)));
 using Lanes = std::int64_t __attribute__((vector_size(16)));
 
+constexpr double kTwo52 = 4503599627370496.0;  // x + 2^52 − 2^52 rounds x ∈ [0, 2^52) to even
+
 Pair select(Lanes where, Pair a, Pair b) {
     return reinterpret_cast<Pair>((reinterpret_cast<Lanes>(a) & where) |
                                   (reinterpret_cast<Lanes>(b) & ~where));
@@ -113,7 +115,6 @@ Pair select(Lanes where, Pair a, Pair b) {
 
 // round_even of both lanes.
 Pair round_even(Pair x) {
-    constexpr double kTwo52 = 4503599627370496.0;
     const Lanes sign = {std::numeric_limits<std::int64_t>::min(),
                         std::numeric_limits<std::int64_t>::min()};
     const Pair a = reinterpret_cast<Pair>(reinterpret_cast<Lanes>(x) & ~sign);
@@ -126,7 +127,6 @@ Pair round_even(Pair x) {
 // and stepped down where that rounded up is ⌊x⌋ (the truncation for x ≥ 0; below 0 both give 0
 // after the clamp).
 Pair floor_clamped(Pair x, Pair last) {
-    constexpr double kTwo52 = 4503599627370496.0;
     Pair t = (x + kTwo52) - kTwo52;
     t = select(t > x, t - 1.0, t);
     t = select(t < 0.0, Pair{0.0, 0.0}, t);
@@ -188,15 +188,16 @@ std::vector<std::size_t> inliers_per_step(std::span<const PolarPoint> pts,
                 for (std::size_t j = 0; j < pairs; ++j)
                     for (std::size_t l = 0; l < 2; ++l) {
                         const std::size_t i = b + 2 * j + l;
-                        const Polar p = i < b + n ? pts[i] : Polar{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+                        const bool real = i < b + n;
+                        const Polar p = real ? pts[i] : Polar{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};
                         range[j][l] = p.range;
                         log_range[j][l] = p.log_range;
                         az[j][l] = p.azimuth;
                         el[j][l] = p.elevation;
                         cos_el[j][l] = p.cos_elevation;
                         sin_el[j][l] = p.sin_elevation;
-                        s2[j][l] = i < b + n ? sigmas[i] * sigmas[i]
-                                             : -std::numeric_limits<double>::infinity();
+                        s2[j][l] =
+                            real ? sigmas[i] * sigmas[i] : -std::numeric_limits<double>::infinity();
                     }
                 for (std::size_t s = 0; s < ns; ++s) {
                     const Pair step = {steps[s], steps[s]};

@@ -362,7 +362,6 @@ struct H5File::Impl {
                   "cannot create dataspace"),
             H5Sclose);
         make_groups(p, false);
-        const Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), p, "H5Pcreate"), H5Pclose);
         const Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), p, "H5Pcreate"), H5Pclose);
         check(H5Pset_obj_track_times(dcpl.get(), 0), p, "H5Pset_obj_track_times");
         if (count * sizeof(T) >= kChunkMinBytes) {
@@ -382,7 +381,7 @@ struct H5File::Impl {
             }
         }
         const Handle dset(check(H5Dcreate2(file.get(), p.c_str(), native_type<T>(), space.get(),
-                                           lcpl.get(), dcpl.get(), H5P_DEFAULT),
+                                           H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                                 p, "cannot create dataset"),
                           H5Dclose);
         // HDF5 rejects a null buffer even for an empty selection.
